@@ -45,6 +45,10 @@ On uneven ground (``terrain=``, a vectorised ``height(x, y)``):
   same limits as the walk;
 - the margin is always taken on the horizontal projection (gravity).
 
+With legs disabled the others crawl: one foot up at a time, in a quadruped's
+lateral sequence, each stance centred on its (evenly spread) neutral point,
+the body pulled each tick towards where the next leg can lift.
+
 Extension points (contact sensing, disabled legs, watchdog): the stepping
 order comes from :func:`_lift_sequence`, a command from :func:`_as_command`,
 and each tick is :meth:`Planner._advance`; the kernels take the stance mask
@@ -55,7 +59,6 @@ body.
 from __future__ import annotations
 
 import math
-import operator
 from dataclasses import dataclass
 from typing import Any
 
@@ -70,7 +73,7 @@ from ._core._boundary import (
 )
 from ._core._config import JIT
 from .kinematics import forward, inverse
-from .robot import Robot
+from .robot import Robot, _leg_indices
 from .terrain import Terrain, flat
 
 __all__ = ["GaitState", "Planner", "Trajectory", "simulate", "sit_down", "stand_up",
@@ -121,19 +124,33 @@ _STILL = 1e-9
 #: cannot lift full height where it stands (high on uneven ground).
 _LOW_LIFT = 0.5
 
-#: Fastest sway of the body over the feet down while a lift waits for margin, m/s.
+#: Crawling (legs disabled): the body is pulled towards the place where the
+#: next leg can lift at this rate (1/s) on top of the command, at most at the
+#: command's speed or ``_SWAY_SPEED`` (m/s), whichever is faster.
+_SWAY_GAIN = 40.0
 _SWAY_SPEED = 0.1
 
 #: Margin, metres, a sway leaves beyond what the waiting lift needs.
 _SWAY_MARGIN = 0.003
 
-#: Turns (radians, largest first) tried for the neutral foot of a leg beside a
-#: disabled one, about its hip towards the gap.
-_GAP_TURNS = np.radians([35.0, 30.0, 25.0, 20.0, 15.0, 10.0, 5.0])
+#: Crawling, each stance is centred on the foot's neutral point and at most
+#: this long each side of it, metres: steps of equal length keep the feet in
+#: the rhythm of the crawl (the longest stance lets one foot run far ahead of
+#: the next to lift, which then cannot).
+_CRAWL_HALF_STRIDE = 0.06
 
-#: Room, metres, a turned neutral foot keeps from its workspace boundary (for
+#: A crawl command turns (the legs step in order round the body) rather than
+#: walks (a quadruped's lateral sequence) when its speed is below this many
+#: metres per radian of its turn rate.
+_CRAWL_TURNING = 0.3
+
+#: Fractions (largest first) of the way to evenly spread headings tried for
+#: the neutral feet of the working legs of a crawl.
+_SPREAD_FRACTIONS = np.linspace(1.0, 0.0, 21)
+
+#: Room, metres, a spread neutral foot keeps from its workspace boundary (for
 #: the body to sway and the foot to step around it).
-_GAP_ROOM = 0.06
+_GAP_ROOM = 0.04
 
 #: Tucked poses tried for a disabled leg: (fraction of the hip-to-neutral
 #: reach kept, rise above the neutral foot in metres), first in reach wins.
@@ -732,19 +749,6 @@ def _as_command(command: Any) -> np.ndarray:
 _FLAT_TYPE = type(flat())
 
 
-def _as_legs(legs: Any, n_legs: int) -> tuple[int, ...]:
-    """``legs`` as a sorted tuple of distinct leg indices, else ValueError naming them."""
-    try:
-        values = [operator.index(leg) for leg in legs]
-    except TypeError:
-        raise ValueError(f"disabled_legs must be a sequence of leg indices, got {legs!r:.80}"
-                         ) from None
-    if len(set(values)) != len(values) or not all(0 <= v < n_legs for v in values):
-        raise ValueError(f"disabled_legs must be distinct indices in [0, {n_legs}), "
-                         f"got {values}")
-    return tuple(sorted(values))
-
-
 def _as_terrain(terrain: Any) -> Terrain:
     """``terrain`` if it is a callable ground height, flat ground for None, else TypeError."""
     if terrain is None:
@@ -813,8 +817,14 @@ class Planner:
     disabled_legs : sequence of int, default ()
         Legs that do not work: each is held tucked up, clear of the ground,
         from the start (never in contact, its joints still), and the others
-        walk without it, the body swaying over the feet left down (a crawl)
-        so that the margin holds before each lift.
+        crawl without it: their neutral feet spread evenly round the body,
+        one foot up at a time in a quadruped's lateral sequence (in order
+        round the body when turning), the body swaying over the feet down so
+        that the margin holds before each lift (see :meth:`_plan_crawl`). The
+        crawl needs the coxas beside a gap to turn into it: give the robot
+        from :meth:`Robot.for_disabled_legs
+        <pentapod_kin.robot.Robot.for_disabled_legs>` (on the default limits
+        it keeps every limit but hardly moves).
 
     Raises
     ------
@@ -835,8 +845,8 @@ class Planner:
     >>> from pentapod_kin.gait import Planner
     >>> planner = Planner(pk.Robot(), dt=0.01)
     >>> state = planner.step((0.1, 0.0, 0.0))
-    >>> state.feet.shape, bool(state.contact.all())
-    ((5, 3), True)
+    >>> state.feet.shape, state.contact.shape
+    ((5, 3), (5,))
     """
 
     def __init__(
@@ -875,11 +885,11 @@ class Planner:
         self._du_max = min(1.0, dt / self.min_swing_time)
         self.t = 0.0
         self._neutral = robot.neutral_feet.copy()  # body frame, on flat ground
-        self.disabled_legs = _as_legs(disabled_legs, n)
+        self.disabled_legs = _leg_indices(disabled_legs, n)
         self._active = np.ones(n, dtype=np.bool_)
         self._active[list(self.disabled_legs)] = False
         if self.disabled_legs:
-            self._spread_into_gaps()
+            self._spread_evenly()
             self._check_gait_exists()
         self._pose = np.array([0.0, 0.0, robot.stand_height, 0.0, 0.0, 0.0])
         self._feet = self._neutral + [0.0, 0.0, robot.stand_height]
@@ -926,7 +936,8 @@ class Planner:
         self._zero_command = np.zeros(3)
         self._received = self._zero_command
         self._received_t: float | None = None
-        self._blocked: int | None = None
+        self._crawl_command = np.full(3, math.nan)
+        self._crawl_goal: tuple[int, np.ndarray] | None = None
         self._settle = np.zeros(3)
         self._velocity = np.zeros(3)
         self._command = np.zeros(3)
@@ -1021,7 +1032,7 @@ class Planner:
             self._replan_swings()
         self._plan_lifts(command)
         p = self.robot._params
-        twist = self._sway(command) if self.disabled_legs else command
+        twist = self._crawl_twist(command) if self.disabled_legs else command
         # on uneven ground, or feeling for it, feet are held over the ground
         # while low and the body settles over them
         uneven = not self._flat or sensed is not None
@@ -1054,38 +1065,107 @@ class Planner:
         self._margin = float(_margin(self._feet, self._contact, self._pose[0], self._pose[1]))
         self.t += self.dt
 
-    def _sway(self, command: np.ndarray) -> np.ndarray:
-        """Return this tick's twist: the command, or a sway while a lift waits.
+    def _crawl_order(self, command: np.ndarray) -> None:
+        """Choose the crawl's stepping order for ``command`` and the leg to start it.
 
-        When every working foot is down and the leg due to step is held down
-        by the margin (a crawl on the legs left working), the body stops
-        walking and moves, at up to
-        ``_SWAY_SPEED``, towards the nearest point on the way to the centroid
-        of the other feet down where lifting it leaves ``_SWAY_MARGIN`` more
-        than the lift needs.
+        Walking, the working legs sorted round the body from the one at the
+        right front of the motion, ``w0..w3``, step ``w0, w2, w1, w3``: a
+        quadruped's lateral sequence (each hind foot steps up behind the fore
+        foot on its side, which steps next). Turning, they step in order
+        round the body, in the direction of the turn. The most urgent leg (least stance
+        left) starts.
         """
-        if self._blocked is None or not self._all_down():
-            return command
-        others = self._contact & self._active
-        others[self._blocked] = False
-        centre = self._feet[others, :2].mean(axis=0)
+        working = np.flatnonzero(self._active)
+        heading = np.arctan2(self._neutral[working, 1], self._neutral[working, 0])
+        vx, vy, wz = command
+        if math.hypot(vx, vy) >= _CRAWL_TURNING * abs(wz):
+            rank = np.mod(heading - math.atan2(vy, vx) + 0.5 * math.pi, 2.0 * math.pi)
+            around = working[np.argsort(rank)]
+            self._sequence = around[[0, 2, 1, 3]] if around.size == 4 else around
+        else:
+            around = working[np.argsort(np.mod(heading, 2.0 * math.pi))]
+            self._sequence = around if wz > 0 else around[::-1]
+        stance_time = np.where(self._active, self._time_to_boundary(command), np.inf)
+        self._turn = int(np.flatnonzero(self._sequence == int(np.argmin(stance_time)))[0])
+        self._crawl_goal = None
+
+    def _plan_crawl(self, command: np.ndarray) -> None:
+        """Lift the next leg of the crawl, one foot up at a time.
+
+        With every foot down the turn's leg lifts once the margin allows
+        (:meth:`_crawl_twist` sways the body there). If the body is held up
+        and it cannot, it lifts with just ``min_margin`` left; failing that,
+        the nearest body position (offsets ``_ESCAPE_OFFSETS``) from which a
+        leg can lift (the turn's first, then by least stance left) becomes the
+        body's goal, and that leg steps next.
+        """
+        if not np.array_equal(command, self._crawl_command):
+            self._crawl_command = command.copy()
+            self._crawl_order(command)
+        if not self._all_down():
+            return
+        leg = int(self._sequence[self._turn])
+        held_up = self._scale == 0.0
+        if (self._try_lift(leg, command)
+                or (held_up and self._try_lift(leg, command, need=self.min_margin))):
+            self._turn = (self._turn + 1) % self._sequence.size
+            self._crawl_goal = None
+            return
+        if not held_up or self._crawl_goal is not None:
+            return
+        stance_time = self._time_to_boundary(command)
+        candidates = [leg] + [int(o) for o in np.argsort(stance_time)
+                              if o != leg and self._active[o]]
         need = self.min_margin + _LIFT_MARGIN_BUFFER + _SWAY_MARGIN
-        low, high = 0.0, 1.0
-        for _ in range(_BISECTIONS):
-            mid = 0.5 * (low + high)
-            x, y = self._pose[:2] + mid * (centre - self._pose[:2])
-            if _margin(self._feet, others, x, y) >= need:
-                high = mid
-            else:
-                low = mid
-        error = high * (centre - self._pose[:2])
-        distance = math.hypot(*error)
-        if distance < _STILL:
-            return self._zero_command
-        speed = min(_SWAY_SPEED, distance / self.dt)
+        for other in candidates:
+            k = _first_lift_pose(self.robot._params, self._pose, self._feet, self._contact,
+                                 other, _ESCAPE_OFFSETS, need, self.lift_height)
+            if k >= 0:
+                self._crawl_goal = (other, self._pose[:2] + _ESCAPE_OFFSETS[k])
+                self._turn = int(np.flatnonzero(self._sequence == other)[0])
+                return
+
+    def _crawl_twist(self, command: np.ndarray) -> np.ndarray:
+        """Return this tick's twist crawling: the command plus a sway.
+
+        The sway pulls the body (at ``_SWAY_GAIN``) towards the nearest point
+        where the next leg to lift would leave ``_SWAY_MARGIN`` more than the
+        lift needs, over the feet down once the swing lands; "nearest" to the
+        body's place over its feet (where they would all sit at their neutral
+        points) across the walk, and to where the body is along it, so that
+        the sway neither drifts sideways nor holds the walk back. With an
+        escape goal set (:meth:`_plan_crawl`) the body moves straight there
+        instead, at ``_SWAY_SPEED``.
+        """
+        if not command.any():
+            return command
         c, s = math.cos(self._pose[5]), math.sin(self._pose[5])
-        wx, wy = error * (speed / distance)
-        return np.array([c * wx + s * wy, -s * wx + c * wy, 0.0])
+        if self._crawl_goal is not None:
+            error = self._crawl_goal[1] - self._pose[:2]
+            distance = math.hypot(*error)
+            if distance < _STILL:
+                return self._zero_command
+            wx, wy = error * (min(_SWAY_SPEED, distance / self.dt) / distance)
+            return np.array([c * wx + s * wy, -s * wx + c * wy, 0.0])
+        landed = np.empty_like(self._feet)
+        _landed(self._pose, self._feet, self._contact, self._target_body, landed)
+        walk = np.array([c * command[0] - s * command[1], s * command[0] + c * command[1]])
+        rotation = np.array([[c, -s], [s, c]])
+        place = (landed[self._active, :2]
+                 - self._neutral[self._active, :2] @ rotation.T).mean(axis=0)
+        speed = math.hypot(*walk)
+        if speed > _STILL:
+            along = walk / speed
+            place += ((self._pose[:2] - place) @ along) * along
+        others = self._active.copy()
+        others[self._sequence[self._turn]] = False
+        need = self.min_margin + _LIFT_MARGIN_BUFFER + _SWAY_MARGIN
+        target = _nearest_inside(landed[others, :2], place, need)
+        velocity = walk + _SWAY_GAIN * (target - self._pose[:2])
+        cap = max(speed, _SWAY_SPEED)
+        velocity *= min(1.0, cap / max(math.hypot(*velocity), _STILL))
+        wx, wy = velocity
+        return np.array([c * wx + s * wy, -s * wx + c * wy, command[2]])
 
     def _all_down(self) -> bool:
         """Whether every working foot is on the ground."""
@@ -1106,26 +1186,30 @@ class Planner:
                 raise ValueError(f"disabled leg {leg} has no tucked pose in reach")
         return tucked
 
-    def _spread_into_gaps(self) -> None:
-        """Turn the neutral feet of legs beside a disabled one towards the gap.
+    def _spread_evenly(self) -> None:
+        """Spread the neutral feet of the working legs evenly round the body.
 
-        Each turns about its hip by the largest of ``_GAP_TURNS`` that keeps
-        it reachable there and at swing height ``_GAP_ROOM`` from the
-        boundary, widening the support the crawl stands on.
+        The working legs' feet, in their order round the body, are given
+        headings (about the body centre) evenly spaced and centred on the
+        headings they have, so that a crawl stands on a stance as square as a
+        quadruped's. Each foot turns, at its radius, the largest fraction of
+        ``_SPREAD_FRACTIONS`` of the way there that keeps it reachable there
+        and at swing height ``_GAP_ROOM`` from its workspace boundary (legs
+        beside a gap need the coxa range of :meth:`Robot.for_disabled_legs
+        <pentapod_kin.robot.Robot.for_disabled_legs>` to get far).
         """
-        n = self.robot.n_legs
-        hips = self.robot.hip_positions
-        for leg in np.flatnonzero(self._active):
-            toward = [side for side in (1, -1) if not self._active[(leg + side) % n]]
-            if len(toward) != 1:
-                continue
-            for turn in _GAP_TURNS:
-                angle = toward[0] * turn
-                c, s = math.cos(angle), math.sin(angle)
-                reach = self._neutral[leg, :2] - hips[leg, :2]
+        working = np.flatnonzero(self._active)
+        heading = np.arctan2(self._neutral[working, 1], self._neutral[working, 0])
+        # headings unwrapped in order round the body, from the first working leg
+        unwrapped = heading[0] + np.mod(heading - heading[0], 2.0 * math.pi)
+        even = 2.0 * math.pi / working.size * np.arange(working.size)
+        goals = even + np.mean(unwrapped - even)
+        for leg, now, goal in zip(working, unwrapped, goals, strict=True):
+            radius = math.hypot(*self._neutral[leg, :2])
+            for fraction in _SPREAD_FRACTIONS:
+                angle = now + fraction * (goal - now)
                 foot = self._neutral[leg].copy()
-                foot[:2] = hips[leg, :2] + [c * reach[0] - s * reach[1],
-                                            s * reach[0] + c * reach[1]]
+                foot[:2] = radius * math.cos(angle), radius * math.sin(angle)
                 if _liftable(self.robot._params, leg, foot[None], self.lift_height,
                              _GAP_ROOM)[0]:
                     self._neutral[leg] = foot
@@ -1378,11 +1462,14 @@ class Planner:
         neighbours, so they may swing together: stability decides whether one
         or two legs are up. When the body is held up and the turn's leg cannot
         go, any other stance leg that can, most urgent first, steps instead
-        and the sequence continues from it.
+        and the sequence continues from it. Crawling (legs disabled), see
+        :meth:`_plan_crawl`.
         """
         self._due[:] = False
-        self._blocked = None
         if not command.any():
+            return
+        if self.disabled_legs:
+            self._plan_crawl(command)
             return
         sequence = self._sequence
         if self._all_down() and not self._velocity.any():
@@ -1405,23 +1492,19 @@ class Planner:
         # the turn's leg is stuck with every foot down: re-place another foot
         # where it best props the body up without it, most urgent first; the
         # turn stays
-        if not self.disabled_legs:
-            stance_time = self._time_to_boundary(command)
-            for other in np.argsort(stance_time):
-                if other != leg and self._try_lift(other, command, support_for=leg):
-                    return
-            return
-        # crawling, a sway can be held up by a foot at the edge of its
-        # workspace: the other leg with least room along the sway steps
-        if self._blocked is None:
-            return
-        sway_time = self._time_to_boundary(self._sway(command))
-        for other in np.argsort(sway_time):
-            if (other != leg and self._active[other] and sway_time[other] < self.lookahead
-                    and self._try_lift(other, command)):
+        stance_time = self._time_to_boundary(command)
+        for other in np.argsort(stance_time):
+            if other != leg and self._try_lift(other, command, support_for=leg):
                 return
 
-    def _try_lift(self, leg: int, command: np.ndarray, support_for: int | None = None) -> bool:
+    def _try_lift(self, leg: int, command: np.ndarray, support_for: int | None = None,
+                  need: float | None = None) -> bool:
+        """Lift ``leg`` to its foothold if the feet left keep ``need`` of margin.
+
+        The foothold is :meth:`_choose_foothold`'s, or with ``support_for``
+        the one that best lets that leg lift; ``need`` defaults to
+        ``min_margin`` plus the lift buffer. True if it lifted.
+        """
         target = (self._choose_foothold(leg, command) if support_for is None
                   else self._supporting_foothold(leg, support_for))
         if support_for is not None and target is None:
@@ -1437,10 +1520,9 @@ class Planner:
             return False
         remaining = self._contact.copy()
         remaining[leg] = False
-        need = self.min_margin + _LIFT_MARGIN_BUFFER
+        if need is None:
+            need = self.min_margin + _LIFT_MARGIN_BUFFER
         if _margin(self._feet, remaining, self._pose[0], self._pose[1]) < need:
-            if support_for is None and self._blocked is None:
-                self._blocked = leg
             return False
         self._contact[leg] = False
         self._due[leg] = False
@@ -1501,6 +1583,9 @@ class Planner:
         room = self._chord_room.reshape(4, k)
         half = np.minimum(np.minimum(room[0], room[2]), np.minimum(room[1], room[3]))
         half -= self.foothold_margin
+        if self.disabled_legs:
+            # crawling: the centred chord, at most _CRAWL_HALF_STRIDE each side
+            half = np.where(_CHORD_OFFSETS == 0.0, np.minimum(half, _CRAWL_HALF_STRIDE), -1.0)
         if not (half > 0).any():
             return neutral
         # each chord's full centred stance, and a shorter one nearer its centre
@@ -1550,6 +1635,71 @@ class Planner:
         now = _margin(landed, support[0], self._pose[0], self._pose[1])
         best = int(np.argmax(out))
         return grid[best] if out[best] > now else None
+
+
+def _nearest_inside(corners: np.ndarray, point: np.ndarray, margin: float) -> np.ndarray:
+    """Nearest point to ``point`` at least ``margin`` inside the triangle ``corners`` (3, 2).
+
+    The triangle's centroid if no point is that far inside.
+    """
+    a, b, c = corners
+    if (b[0] - a[0]) * (c[1] - a[1]) - (b[1] - a[1]) * (c[0] - a[0]) < 0:
+        b, c = c, b
+    # each edge moved inwards by margin; the shrunk triangle's corners where they meet
+    edges = [(p, q - p) for p, q in ((a, b), (b, c), (c, a))]
+    lines = [(p + margin * np.array([-e[1], e[0]]) / math.hypot(*e), e) for p, e in edges]
+    shrunk = []
+    for (p1, e1), (p2, e2) in zip(lines[-1:] + lines[:-1], lines, strict=True):
+        cross = e1[0] * e2[1] - e1[1] * e2[0]
+        t = ((p2[0] - p1[0]) * e2[1] - (p2[1] - p1[1]) * e2[0]) / cross
+        shrunk.append(p1 + t * e1)
+    sides = [(p, q - p) for p, q in zip(shrunk, shrunk[1:] + shrunk[:1], strict=True)]
+    if (sides[0][1][0] * sides[1][1][1] - sides[0][1][1] * sides[1][1][0]) <= 0:
+        return corners.mean(axis=0)  # turned inside out: nothing is that far inside
+    if all(e[0] * (point[1] - p[1]) - e[1] * (point[0] - p[0]) >= 0 for p, e in sides):
+        return point.copy()
+    nearest = [p + min(max(float((point - p) @ e / (e @ e)), 0.0), 1.0) * e for p, e in sides]
+    return min(nearest, key=lambda x: math.hypot(*(point - x)))
+
+
+def _offset_grid(reach: float, step: float) -> np.ndarray:
+    """Horizontal offsets ``(K, 2)`` on a square grid within ``reach`` of 0, nearest first."""
+    span = np.arange(-reach, reach + 1e-9, step)
+    grid = np.stack(np.meshgrid(span, span), axis=-1).reshape(-1, 2)
+    distance = np.hypot(grid[:, 0], grid[:, 1])
+    keep = distance <= reach + 1e-9
+    return grid[keep][np.argsort(distance[keep], kind="stable")]
+
+
+#: Body offsets, metres, searched for a place from which a held-up crawl can lift a leg.
+_ESCAPE_OFFSETS = _offset_grid(0.06, 0.004)
+
+
+@njit(**JIT)
+def _first_lift_pose(p, pose, feet, stance, leg, offsets, need, lift):
+    """Index of the first body offset from which ``leg`` can lift; -1 if none.
+
+    There, the stance feet but ``leg`` keep ``need`` of margin, and every
+    stance foot is reachable where it stands and ``lift`` above it.
+    """
+    test = pose.copy()
+    r = _rotation(pose[3], pose[4], pose[5])
+    others = stance.copy()
+    others[leg] = False
+    for k in range(offsets.shape[0]):
+        test[0] = pose[0] + offsets[k, 0]
+        test[1] = pose[1] + offsets[k, 1]
+        if _margin(feet, others, test[0], test[1]) < need:
+            continue
+        reachable = True
+        for i in range(feet.shape[0]):
+            if stance[i]:
+                for dz in (0.0, lift):
+                    bx, by, bz = _to_body(r, test, feet[i, 0], feet[i, 1], feet[i, 2] + dz)
+                    reachable = reachable and solve_foot(bx, by, bz, p, i)[3]
+        if reachable:
+            return k
+    return -1
 
 
 def _lift_sequence(n_legs: int) -> np.ndarray:

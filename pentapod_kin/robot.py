@@ -19,6 +19,7 @@ from __future__ import annotations
 
 import json
 import math
+import operator
 from collections.abc import Mapping
 from typing import Any
 
@@ -47,32 +48,75 @@ _STEP_DOWN = 0.02
 _SPAN_TOLERANCE = 1e-12
 
 
-def default_joint_limits(mount_angles: np.ndarray) -> np.ndarray:
+def _leg_indices(legs: Any, n_legs: int, name: str = "disabled_legs") -> tuple[int, ...]:
+    """``legs`` as a sorted tuple of distinct leg indices, else ValueError naming them."""
+    try:
+        values = [operator.index(leg) for leg in legs]
+    except TypeError:
+        raise ValueError(f"{name} must be a sequence of leg indices, got {legs!r:.80}"
+                         ) from None
+    if len(set(values)) != len(values) or not all(0 <= v < n_legs for v in values):
+        raise ValueError(f"{name} must be distinct indices in [0, {n_legs}), got {values}")
+    return tuple(sorted(values))
+
+
+def default_joint_limits(mount_angles: np.ndarray, disabled_legs: Any = ()) -> np.ndarray:
     """Joint limits of the default robot for the given mount angles.
 
     Parameters
     ----------
     mount_angles : array-like, shape (n_legs,)
         Mount angle of each leg, radians.
+    disabled_legs : sequence of int, default ()
+        Legs out of use (held tucked up against the body, see
+        :class:`~pentapod_kin.gait.Planner`): a working leg beside one may
+        turn further towards it.
 
     Returns
     -------
     limits : ndarray, shape (n_legs, 3, 2)
         ``[low, high]`` for ``(theta, phi, alpha)`` of each leg. Each coxa is
         centred on ``theta = pi/2`` (straight out) and sweeps 45% of the angle to
-        its nearer neighbour on each side, so neighbouring coxas cannot meet; the
-        coxa span is capped at 180 degrees (one servo's travel).
+        its nearer neighbour on each side, so neighbouring coxas cannot meet; on
+        the side of a disabled neighbour, 45% of the angle to the next working
+        leg (the two legs that share that gap). Each side is capped at 90
+        degrees (one servo's travel). ``theta`` above ``pi/2`` turns the leg
+        clockwise seen from above.
+
+    Raises
+    ------
+    ValueError
+        If ``disabled_legs`` are not distinct leg indices.
     """
-    gamma = np.asarray(mount_angles, dtype=float)
-    order = np.argsort(np.mod(gamma, 2 * math.pi))
-    sorted_gamma = np.mod(gamma, 2 * math.pi)[order]
+    gamma = np.mod(np.asarray(mount_angles, dtype=float), 2 * math.pi)
+    n = gamma.size
+    order = np.argsort(gamma)
+    sorted_gamma = gamma[order]
     gap_next = np.diff(np.append(sorted_gamma, sorted_gamma[0] + 2 * math.pi))
     gap_prev = np.roll(gap_next, 1)
-    half = np.empty_like(gamma)
-    half[order] = np.minimum(_COXA_SPAN_FRACTION * np.minimum(gap_next, gap_prev), math.pi / 2)
-    limits = np.empty((gamma.size, 3, 2))
-    limits[:, 0, 0] = math.pi / 2 - half
-    limits[:, 0, 1] = math.pi / 2 + half
+    # counter-clockwise side (theta below pi/2) and clockwise side, per leg
+    ccw = np.empty(n)
+    cw = np.empty(n)
+    ccw[order] = cw[order] = np.minimum(gap_next, gap_prev)
+    disabled = np.zeros(n, dtype=np.bool_)
+    disabled[list(_leg_indices(disabled_legs, n))] = True
+    for rank, leg in enumerate(order):
+        if disabled[leg]:
+            continue
+        for side, step, gaps in ((ccw, 1, gap_next), (cw, -1, gap_prev)):
+            neighbour = order[(rank + step) % n]
+            if not disabled[neighbour]:
+                continue
+            span, k = 0.0, rank
+            while True:
+                span += gaps[k % n]
+                k += step
+                if not disabled[order[k % n]] or order[k % n] == leg:
+                    break
+            side[leg] = span
+    limits = np.empty((n, 3, 2))
+    limits[:, 0, 0] = math.pi / 2 - np.minimum(_COXA_SPAN_FRACTION * ccw, math.pi / 2)
+    limits[:, 0, 1] = math.pi / 2 + np.minimum(_COXA_SPAN_FRACTION * cw, math.pi / 2)
     limits[:, 1] = _DEFAULT_PHI_LIMITS
     limits[:, 2] = _DEFAULT_ALPHA_LIMITS
     return limits
@@ -403,6 +447,47 @@ class Robot:
             raise ValueError(f"Robot.from_dict needs a mapping, got {type(data).__name__}")
         _check_fields(data)
         return cls(**dict(data))
+
+    def for_disabled_legs(self, disabled_legs: Any) -> Robot:
+        """Return this robot with its coxa limits re-derived for legs out of use.
+
+        The default coxa limits share the angle between two neighbouring legs
+        so that they cannot meet (:func:`default_joint_limits`). A disabled
+        leg is held tucked up against the body, so a leg beside it may turn
+        further into the gap it leaves: 45% of the angle to the next working
+        leg on that side (64.8 degrees instead of 32.4 on the default robot).
+        A crawl on the legs left needs that room: its feet spread evenly round
+        the body. Everything else, the standing pose included, is kept.
+
+        Parameters
+        ----------
+        disabled_legs : sequence of int
+            The legs out of use (as given to the planner).
+
+        Returns
+        -------
+        Robot
+
+        Raises
+        ------
+        ValueError
+            If ``disabled_legs`` are not distinct leg indices, or the joint
+            limits are not the defaults (custom limits may be mechanical:
+            widen them yourself with :meth:`replace`).
+
+        Examples
+        --------
+        >>> import math, pentapod_kin as pk
+        >>> robot = pk.Robot().for_disabled_legs([0])
+        >>> [round(math.degrees(a), 1) for a in robot.joint_limits[1, 0]]
+        [57.6, 154.8]
+        """
+        if not np.array_equal(self.joint_limits, default_joint_limits(self.mount_angles)):
+            raise ValueError("for_disabled_legs re-derives default joint limits, but this "
+                             "robot's are not the defaults; widen them with replace()")
+        return self.replace(
+            joint_limits=default_joint_limits(self.mount_angles, disabled_legs),
+            stand_height=self.stand_height, neutral_feet=self.neutral_feet)
 
     def replace(self, **changes: Any) -> Robot:
         """Return a copy with some fields changed, validated like a new robot.

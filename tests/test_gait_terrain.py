@@ -223,26 +223,71 @@ DISABLED_MARGIN = 0.005
 #: The issue's disabled-leg test: 8 s at 0.1 m/s, then 4 s at 0.5 rad/s.
 CRAWL_WALK_TICKS = round(8.0 / DT)
 CRAWL_TURN_TICKS = round(4.0 / DT)
-#: Distance walked in those 8 s that every single disabled leg reaches today
-#: (measured 0.064-0.095 m; the issue asks 0.4 m, and 60 degrees in the 4 s
-#: turn, which the crawl does not reach yet: see the closing note), metres.
-CRAWL_WALK_FLOOR_M = 0.05
+#: What the issue asks of each single disabled leg: metres walked in those 8 s
+#: at 0.1 m/s, then degrees turned in the 4 s at 0.5 rad/s.
+CRAWL_WALK_M = 0.4
+CRAWL_TURN_DEG = 60.0
 
 
-@pytest.mark.parametrize("leg", range(ROBOT.n_legs))
-def test_a_disabled_leg_is_tucked_up_and_never_supports(leg):
-    commands = np.concatenate([np.tile((0.1, 0.0, 0.0), (CRAWL_WALK_TICKS, 1)),
-                               np.tile((0.0, 0.0, 0.5), (CRAWL_TURN_TICKS, 1))])
-    traj = simulate(ROBOT, commands, dt=DT, disabled_legs=(leg,), min_margin=DISABLED_MARGIN)
-    check_trajectory(ROBOT, traj, DT, DISABLED_MARGIN)
+#: Closest a working leg may come to the tucked one (centre lines; the hips
+#: are 118 mm apart), metres: the room that lets its coxa turn into the gap.
+TUCKED_CLEARANCE_M = 0.05
+
+
+def along_segments(points, samples=25):
+    """Points along the three segments of each leg: (..., 4, 3) joints -> (..., 3 * samples, 3)."""
+    u = np.linspace(0.0, 1.0, samples)[:, None]
+    return np.concatenate([points[..., i, None, :] * (1 - u) + points[..., i + 1, None, :] * u
+                           for i in range(3)], axis=-2)
+
+
+def check_disabled_leg(robot, traj, leg):
+    """The disabled leg is tucked clear of the ground and its neighbours, still, never down."""
     assert not traj.contact[:, leg].any()
     assert traj.feet[:, leg, 2].min() > 0.01  # clear of the ground from the first row
     np.testing.assert_array_equal(traj.angles[:, leg], np.broadcast_to(traj.angles[0, leg],
                                                                        (traj.t.size, 3)))
-    # the others step and the body walks on
-    working = np.delete(np.arange(ROBOT.n_legs), leg)
-    assert (~traj.contact[:, working]).any(axis=0).sum() >= 2
-    assert np.hypot(*traj.body[CRAWL_WALK_TICKS, :2]) >= CRAWL_WALK_FLOOR_M
+
+
+@pytest.mark.parametrize("leg", range(ROBOT.n_legs))
+def test_a_disabled_leg_is_tucked_up_and_the_others_crawl_and_turn(leg):
+    robot = ROBOT.for_disabled_legs((leg,))
+    commands = np.concatenate([np.tile((0.1, 0.0, 0.0), (CRAWL_WALK_TICKS, 1)),
+                               np.tile((0.0, 0.0, 0.5), (CRAWL_TURN_TICKS, 1))])
+    traj = simulate(robot, commands, dt=DT, disabled_legs=(leg,), min_margin=DISABLED_MARGIN)
+    check_trajectory(robot, traj, DT, DISABLED_MARGIN)
+    check_disabled_leg(robot, traj, leg)
+    legs = along_segments(pk.leg_points(robot, traj.angles))
+    for neighbour in ((leg + 1) % robot.n_legs, (leg - 1) % robot.n_legs):
+        gaps = np.linalg.norm(legs[:, neighbour, :, None] - legs[:, leg, None], axis=-1)
+        assert gaps.min() >= TUCKED_CLEARANCE_M
+    walked = np.hypot(*traj.body[CRAWL_WALK_TICKS, :2])
+    turned = math.degrees(traj.body[-1, 5] - traj.body[CRAWL_WALK_TICKS, 5])
+    print(f"leg {leg} disabled: {walked:.3f} m in 8 s, {turned:.1f} deg in 4 s, "
+          f"min margin {traj.margin.min() * 1e3:.1f} mm")
+    assert walked >= CRAWL_WALK_M
+    assert turned >= CRAWL_TURN_DEG
+
+
+@pytest.mark.parametrize("leg", [0, 2])
+@pytest.mark.parametrize("heading", np.arange(8) * math.pi / 4)
+def test_a_crawl_walks_every_way_from_a_stand(leg, heading):
+    robot = ROBOT.for_disabled_legs((leg,))
+    commands = np.tile((0.1 * math.cos(heading), 0.1 * math.sin(heading), 0.0),
+                       (CRAWL_WALK_TICKS, 1))
+    traj = simulate(robot, commands, dt=DT, disabled_legs=(leg,), min_margin=DISABLED_MARGIN)
+    check_trajectory(robot, traj, DT, DISABLED_MARGIN)
+    check_disabled_leg(robot, traj, leg)
+    assert np.hypot(*traj.body[-1, :2]) >= CRAWL_WALK_M
+
+
+def test_the_crawl_on_default_coxa_limits_keeps_every_limit():
+    # the default robot's coxas are too narrow for a good crawl, but what it
+    # does keeps every limit and the margin
+    commands = np.tile((0.1, 0.0, 0.2), (300, 1))
+    traj = simulate(ROBOT, commands, dt=DT, disabled_legs=(1,), min_margin=DISABLED_MARGIN)
+    check_trajectory(ROBOT, traj, DT, DISABLED_MARGIN)
+    check_disabled_leg(ROBOT, traj, 1)
 
 
 @pytest.mark.parametrize("legs", [(0, 1), (1, 3), (0, 2, 4)])

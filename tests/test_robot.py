@@ -33,6 +33,44 @@ def test_default_coxa_limits_keep_neighbours_apart(robot):
     assert (spans > 0).all() and (spans <= math.pi).all()
 
 
+@pytest.mark.parametrize("disabled", [(0,), (3,), (1, 2)])
+def test_coxas_beside_a_disabled_leg_share_the_gap_it_leaves(robot, disabled):
+    wide = robot.for_disabled_legs(disabled)
+    theta = np.degrees(wide.joint_limits[:, 0])
+    n = robot.n_legs
+    for leg in range(n):
+        if leg in disabled:
+            # a disabled leg keeps its limits
+            np.testing.assert_allclose(theta[leg], [57.6, 122.4])
+            continue
+        gaps = []
+        for step in (1, -1):  # counter-clockwise side (theta low), then clockwise
+            k = (leg + step) % n
+            span = 72.0
+            while k in disabled:
+                k, span = (k + step) % n, span + 72.0
+            gaps.append(min(0.45 * span, 90.0))
+        np.testing.assert_allclose(theta[leg], [90.0 - gaps[0], 90.0 + gaps[1]])
+    # theta above 90 degrees turns the foot clockwise (towards the previous leg)
+    feet = pk.forward(wide, np.tile([1.6, 2.5, 1.5], (5, 1)))
+    assert feet[0, 1] < 0
+    # nothing else changes: the standing pose is kept
+    assert wide.stand_height == robot.stand_height
+    np.testing.assert_array_equal(wide.neutral_feet, robot.neutral_feet)
+    np.testing.assert_array_equal(wide.joint_limits[:, 1:], robot.joint_limits[:, 1:])
+    np.testing.assert_array_equal(robot.for_disabled_legs(()).joint_limits, robot.joint_limits)
+
+
+def test_for_disabled_legs_refuses_custom_limits(robot):
+    custom = robot.replace(joint_limits=[[1.2, 1.9], [1.6, 4.1], [0.5, 2.9]])
+    with pytest.raises(ValueError, match="not the defaults"):
+        custom.for_disabled_legs((0,))
+    with pytest.raises(ValueError, match=r"disabled_legs must be distinct indices in \[0, 5\)"):
+        robot.for_disabled_legs((7,))
+    with pytest.raises(ValueError, match="disabled_legs must be a sequence"):
+        robot.for_disabled_legs(1)
+
+
 def test_neutral_stance_is_reachable_lifted_and_lowered(robot):
     for dz in (0.0, 0.03, -0.02):
         assert pk.in_workspace(robot, robot.neutral_feet + [0, 0, dz]).all()
