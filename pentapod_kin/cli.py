@@ -17,7 +17,7 @@ from collections.abc import Callable, Sequence
 import numpy as np
 
 from .robot import _JOINTS as JOINT_NAMES
-from .robot import Robot
+from .robot import Robot, default_joint_limits
 from .teleop import add_teleop_parser
 
 __all__ = ["main"]
@@ -240,8 +240,14 @@ def cmd_simulate(args: argparse.Namespace, robot: Robot) -> None:
         raise CliError(f"--seconds and --dt must be positive, got {args.seconds} and {args.dt}")
     ticks = int(round(args.seconds / args.dt))
     commands = np.tile([args.vx, args.vy, args.wz], (ticks, 1))
+    disabled = tuple(args.disabled_legs)
     try:
-        traj = simulate(robot, commands, dt=args.dt, terrain=args.terrain)
+        if disabled and np.array_equal(robot.joint_limits,
+                                       default_joint_limits(robot.mount_angles)):
+            # default limits: the coxas beside the gap may turn into it
+            robot = robot.for_disabled_legs(disabled)
+        traj = simulate(robot, commands, dt=args.dt, terrain=args.terrain,
+                        disabled_legs=disabled, min_margin=0.005 if disabled else 0.01)
     except ValueError as exc:
         raise CliError(str(exc)) from None
     path = np.linalg.norm(np.diff(traj.body[:, :2], axis=0), axis=1).sum()
@@ -304,6 +310,9 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--dt", type=finite_float, default=0.01, help="control tick, s")
     p.add_argument("--terrain", type=parse_terrain, default="flat",
                    help="flat, incline:GRADE[:HEADING_DEG] or rough[:MAX_HEIGHT_M]")
+    p.add_argument("--disabled-legs", type=int, nargs="+", default=(), metavar="LEG",
+                   help="legs out of use: the others crawl, margin 5 mm (default limits "
+                        "are widened beside the gap, see Robot.for_disabled_legs)")
     p.add_argument("--out", metavar="FILE.gif|FILE.png",
                    help="write an animation (.gif) or a summary figure (other extensions)")
     p.add_argument("--fps", type=finite_float, default=15.0, help="animation frame rate")

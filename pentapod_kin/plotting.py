@@ -217,7 +217,8 @@ def plot_gait(robot: Robot, traj: Trajectory, segments: Any = None) -> Figure:
         edges = np.flatnonzero(np.diff(np.concatenate([[0], stance, [0]])))
         bars = [(traj.t[a], traj.t[b - 1] - traj.t[a] + dt) for a, b in edges.reshape(-1, 2)]
         ax_fall.broken_barh(bars, (leg - 0.4, 0.8), color=colors[leg])
-    in_air = (~traj.contact).sum(axis=1)
+    # a leg never down (disabled) is not counted as in the air
+    in_air = (~traj.contact[:, traj.contact.any(axis=0)]).sum(axis=1)
     base = robot.n_legs + 0.2
     ax_fall.step(traj.t, base + 0.4 * in_air, where="post", color="k", lw=0.8)
     for b in () if segments is None else segments:
@@ -231,7 +232,8 @@ def plot_gait(robot: Robot, traj: Trajectory, segments: Any = None) -> Figure:
 
     touchdown = traj.contact[1:] & ~traj.contact[:-1]
     for leg in range(robot.n_legs):
-        rows = np.concatenate([[0], 1 + np.flatnonzero(touchdown[:, leg])])
+        first = [0] if traj.contact[0, leg] else []
+        rows = np.concatenate([first, 1 + np.flatnonzero(touchdown[:, leg])]).astype(int)
         ax_path.plot(*traj.feet[rows, leg, :2].T, "o", ms=4, color=colors[leg], label=f"leg {leg}")
     ax_path.plot(traj.body[:, 0], traj.body[:, 1], "k-", lw=1.5, label="body centre")
     ring = np.linspace(0, 2 * np.pi, 60)

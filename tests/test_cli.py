@@ -53,6 +53,16 @@ def test_simulate_prints_figures_and_writes_a_summary(tmp_path, capsys, terrain)
     assert out.read_bytes()[:4] == b"\x89PNG"
 
 
+def test_simulate_crawls_on_the_legs_left(tmp_path, capsys):
+    out = tmp_path / "crawl.png"
+    argv = ["simulate", "--vx", "0.1", "--seconds", "8", "--disabled-legs", "2", "--out", str(out)]
+    assert main(argv) == 0
+    printed = capsys.readouterr().out
+    distance = float(printed.split()[1])
+    assert distance >= 0.4 and "minimum margin 5.0 mm" in printed
+    assert out.read_bytes()[:4] == b"\x89PNG"
+
+
 def test_simulate_animation_has_a_progress_bar(tmp_path, capsys):
     out = tmp_path / "walk.gif"
     assert main(["simulate", "--seconds", "0.6", "--fps", "5", "--out", str(out)]) == 0
@@ -93,6 +103,8 @@ def _bad_robot(tmp_path):
         (lambda tmp: ["design", "--steps", "0"], "--steps must be >= 1"),
         (lambda tmp: ["simulate", "--vx", "nan"], "argument --vx: must be finite, got 'nan'"),
         (lambda tmp: ["simulate", "--terrain", "moon"], "unknown terrain 'moon'"),
+        (lambda tmp: ["simulate", "--disabled-legs", "9"], "disabled_legs must be distinct"),
+        (lambda tmp: ["simulate", "--disabled-legs", "0", "1"], "leave no statically stable"),
         (lambda tmp: ["simulate", "--terrain", "incline:steep"], "bad terrain"),
         (lambda tmp: ["simulate", "--seconds", "-1"], "--seconds and --dt must be positive"),
         (lambda tmp: ["design", "--femur", "0.1"], "expected 2 arguments"),
