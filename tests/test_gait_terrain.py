@@ -241,6 +241,17 @@ def along_segments(points, samples=25):
                            for i in range(3)], axis=-2)
 
 
+def crawl_commands():
+    return np.concatenate([np.tile((0.1, 0.0, 0.0), (CRAWL_WALK_TICKS, 1)),
+                           np.tile((0.0, 0.0, 0.5), (CRAWL_TURN_TICKS, 1))])
+
+
+def walked_and_turned(traj):
+    """Metres walked in the 8 s at 0.1 m/s, degrees turned in the 4 s after."""
+    return (float(np.hypot(*traj.body[CRAWL_WALK_TICKS, :2])),
+            math.degrees(traj.body[-1, 5] - traj.body[CRAWL_WALK_TICKS, 5]))
+
+
 def check_disabled_leg(robot, traj, leg):
     """The disabled leg is tucked clear of the ground and its neighbours, still, never down."""
     assert not traj.contact[:, leg].any()
@@ -252,19 +263,19 @@ def check_disabled_leg(robot, traj, leg):
 @pytest.mark.parametrize("leg", range(ROBOT.n_legs))
 def test_a_disabled_leg_is_tucked_up_and_the_others_crawl_and_turn(leg):
     robot = ROBOT.for_disabled_legs((leg,))
-    commands = np.concatenate([np.tile((0.1, 0.0, 0.0), (CRAWL_WALK_TICKS, 1)),
-                               np.tile((0.0, 0.0, 0.5), (CRAWL_TURN_TICKS, 1))])
-    traj = simulate(robot, commands, dt=DT, disabled_legs=(leg,), min_margin=DISABLED_MARGIN)
+    traj = simulate(robot, crawl_commands(), dt=DT, disabled_legs=(leg,),
+                    min_margin=DISABLED_MARGIN)
     check_trajectory(robot, traj, DT, DISABLED_MARGIN)
     check_disabled_leg(robot, traj, leg)
     legs = along_segments(pk.leg_points(robot, traj.angles))
-    for neighbour in ((leg + 1) % robot.n_legs, (leg - 1) % robot.n_legs):
-        gaps = np.linalg.norm(legs[:, neighbour, :, None] - legs[:, leg, None], axis=-1)
-        assert gaps.min() >= TUCKED_CLEARANCE_M
-    walked = np.hypot(*traj.body[CRAWL_WALK_TICKS, :2])
-    turned = math.degrees(traj.body[-1, 5] - traj.body[CRAWL_WALK_TICKS, 5])
+    clearance = min(
+        np.linalg.norm(legs[:, neighbour, :, None] - legs[:, leg, None], axis=-1).min()
+        for neighbour in ((leg + 1) % robot.n_legs, (leg - 1) % robot.n_legs))
+    walked, turned = walked_and_turned(traj)
     print(f"leg {leg} disabled: {walked:.3f} m in 8 s, {turned:.1f} deg in 4 s, "
-          f"min margin {traj.margin.min() * 1e3:.1f} mm")
+          f"min margin {traj.margin.min() * 1e3:.1f} mm, neighbours "
+          f"{clearance * 1e3:.0f} mm from the tucked leg")
+    assert clearance >= TUCKED_CLEARANCE_M
     assert walked >= CRAWL_WALK_M
     assert turned >= CRAWL_TURN_DEG
 
@@ -281,13 +292,18 @@ def test_a_crawl_walks_every_way_from_a_stand(leg, heading):
     assert np.hypot(*traj.body[-1, :2]) >= CRAWL_WALK_M
 
 
-def test_the_crawl_on_default_coxa_limits_keeps_every_limit():
-    # the default robot's coxas are too narrow for a good crawl, but what it
-    # does keeps every limit and the margin
-    commands = np.tile((0.1, 0.0, 0.2), (300, 1))
-    traj = simulate(ROBOT, commands, dt=DT, disabled_legs=(1,), min_margin=DISABLED_MARGIN)
+@pytest.mark.parametrize("leg", range(ROBOT.n_legs))
+def test_the_crawl_on_default_coxa_limits_keeps_every_limit(leg):
+    # the default robot's coxas are too narrow for a good crawl (see
+    # Robot.for_disabled_legs), but what it does keeps every limit and the margin
+    traj = simulate(ROBOT, crawl_commands(), dt=DT, disabled_legs=(leg,),
+                    min_margin=DISABLED_MARGIN)
     check_trajectory(ROBOT, traj, DT, DISABLED_MARGIN)
-    check_disabled_leg(ROBOT, traj, 1)
+    check_disabled_leg(ROBOT, traj, leg)
+    walked, turned = walked_and_turned(traj)
+    print(f"leg {leg} disabled, default coxa limits: {walked:.3f} m in 8 s, "
+          f"{turned:.1f} deg in 4 s")
+    assert walked > 0.0 and turned > 0.0
 
 
 @pytest.mark.parametrize("legs", [(0, 1), (1, 3), (0, 2, 4)])
