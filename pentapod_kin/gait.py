@@ -938,6 +938,7 @@ class Planner:
         self._received_t: float | None = None
         self._crawl_command = np.full(3, math.nan)
         self._crawl_goal: tuple[int, np.ndarray] | None = None
+        self._crawl_helped: int | None = None
         self._settle = np.zeros(3)
         self._velocity = np.zeros(3)
         self._command = np.zeros(3)
@@ -1085,9 +1086,8 @@ class Planner:
         else:
             around = working[np.argsort(np.mod(heading, 2.0 * math.pi))]
             self._sequence = around if wz > 0 else around[::-1]
-        stance_time = np.where(self._active, self._time_to_boundary(command), np.inf)
-        self._turn = int(np.flatnonzero(self._sequence == int(np.argmin(stance_time)))[0])
-        self._crawl_goal = None
+        self._turn = int(np.argmin(self._time_to_boundary(command)[self._sequence]))
+        self._crawl_goal = self._crawl_helped = None
 
     def _plan_crawl(self, command: np.ndarray) -> None:
         """Lift the next leg of the crawl, one foot up at a time.
@@ -1097,7 +1097,10 @@ class Planner:
         and it cannot, it lifts with just ``min_margin`` left; failing that,
         the nearest body position (offsets ``_ESCAPE_OFFSETS``) from which a
         leg can lift (the turn's first, then by least stance left) becomes the
-        body's goal, and that leg steps next.
+        body's goal, and that leg steps next: another leg than the turn's to
+        where it best props the body up for the turn's lift, the turn staying
+        (the second time for the same leg, to its own foothold, and the crawl
+        goes on from it).
         """
         if not np.array_equal(command, self._crawl_command):
             self._crawl_command = command.copy()
@@ -1105,11 +1108,20 @@ class Planner:
         if not self._all_down():
             return
         leg = int(self._sequence[self._turn])
+        if self._crawl_goal is not None and self._crawl_goal[0] != leg:
+            # another leg steps for the turn's: where it best props the body
+            # up for that leg's lift, else to its own foothold; the turn stays
+            helper = self._crawl_goal[0]
+            if (self._try_lift(helper, command, support_for=leg)
+                    or self._try_lift(helper, command)):
+                self._crawl_goal = None
+                self._crawl_helped = leg
+            return
         held_up = self._scale == 0.0
         if (self._try_lift(leg, command)
                 or (held_up and self._try_lift(leg, command, need=self.min_margin))):
             self._turn = (self._turn + 1) % self._sequence.size
-            self._crawl_goal = None
+            self._crawl_goal = self._crawl_helped = None
             return
         if not held_up or self._crawl_goal is not None:
             return
@@ -1122,7 +1134,10 @@ class Planner:
                                  other, _ESCAPE_OFFSETS, need, self.lift_height)
             if k >= 0:
                 self._crawl_goal = (other, self._pose[:2] + _ESCAPE_OFFSETS[k])
-                self._turn = int(np.flatnonzero(self._sequence == other)[0])
+                if other != leg and self._crawl_helped == leg:
+                    # a prop did not free it: the crawl goes on from the other leg
+                    self._turn = int(np.flatnonzero(self._sequence == other)[0])
+                    self._crawl_helped = None
                 return
 
     def _crawl_twist(self, command: np.ndarray) -> np.ndarray:
@@ -1160,7 +1175,7 @@ class Planner:
         others = self._active.copy()
         others[self._sequence[self._turn]] = False
         need = self.min_margin + _LIFT_MARGIN_BUFFER + _SWAY_MARGIN
-        target = _nearest_inside(landed[others, :2], place, need)
+        target = np.array(_nearest_inside(landed[others, :2], place[0], place[1], need))
         velocity = walk + _SWAY_GAIN * (target - self._pose[:2])
         cap = max(speed, _SWAY_SPEED)
         velocity *= min(1.0, cap / max(math.hypot(*velocity), _STILL))
@@ -1505,6 +1520,12 @@ class Planner:
         the one that best lets that leg lift; ``need`` defaults to
         ``min_margin`` plus the lift buffer. True if it lifted.
         """
+        remaining = self._contact.copy()
+        remaining[leg] = False
+        if need is None:
+            need = self.min_margin + _LIFT_MARGIN_BUFFER
+        if _margin(self._feet, remaining, self._pose[0], self._pose[1]) < need:
+            return False
         target = (self._choose_foothold(leg, command) if support_for is None
                   else self._supporting_foothold(leg, support_for))
         if support_for is not None and target is None:
@@ -1517,12 +1538,6 @@ class Planner:
                 target = foothold
                 break
         else:
-            return False
-        remaining = self._contact.copy()
-        remaining[leg] = False
-        if need is None:
-            need = self.min_margin + _LIFT_MARGIN_BUFFER
-        if _margin(self._feet, remaining, self._pose[0], self._pose[1]) < need:
             return False
         self._contact[leg] = False
         self._due[leg] = False
@@ -1637,29 +1652,57 @@ class Planner:
         return grid[best] if out[best] > now else None
 
 
-def _nearest_inside(corners: np.ndarray, point: np.ndarray, margin: float) -> np.ndarray:
-    """Nearest point to ``point`` at least ``margin`` inside the triangle ``corners`` (3, 2).
+@njit(**JIT)
+def _nearest_inside(corners, px, py, margin):
+    """Nearest point to ``(px, py)`` at least ``margin`` inside the triangle ``corners`` (3, 2).
 
-    The triangle's centroid if no point is that far inside.
+    The incentre (the point deepest inside) if no point is that far inside.
     """
-    a, b, c = corners
-    if (b[0] - a[0]) * (c[1] - a[1]) - (b[1] - a[1]) * (c[0] - a[0]) < 0:
-        b, c = c, b
-    # each edge moved inwards by margin; the shrunk triangle's corners where they meet
-    edges = [(p, q - p) for p, q in ((a, b), (b, c), (c, a))]
-    lines = [(p + margin * np.array([-e[1], e[0]]) / math.hypot(*e), e) for p, e in edges]
-    shrunk = []
-    for (p1, e1), (p2, e2) in zip(lines[-1:] + lines[:-1], lines, strict=True):
-        cross = e1[0] * e2[1] - e1[1] * e2[0]
-        t = ((p2[0] - p1[0]) * e2[1] - (p2[1] - p1[1]) * e2[0]) / cross
-        shrunk.append(p1 + t * e1)
-    sides = [(p, q - p) for p, q in zip(shrunk, shrunk[1:] + shrunk[:1], strict=True)]
-    if (sides[0][1][0] * sides[1][1][1] - sides[0][1][1] * sides[1][1][0]) <= 0:
-        return corners.mean(axis=0)  # turned inside out: nothing is that far inside
-    if all(e[0] * (point[1] - p[1]) - e[1] * (point[0] - p[0]) >= 0 for p, e in sides):
-        return point.copy()
-    nearest = [p + min(max(float((point - p) @ e / (e @ e)), 0.0), 1.0) * e for p, e in sides]
-    return min(nearest, key=lambda x: math.hypot(*(point - x)))
+    vx = corners[:, 0].copy()
+    vy = corners[:, 1].copy()
+    if (vx[1] - vx[0]) * (vy[2] - vy[0]) - (vy[1] - vy[0]) * (vx[2] - vx[0]) < 0.0:
+        vx[1], vx[2] = vx[2], vx[1]
+        vy[1], vy[2] = vy[2], vy[1]
+    # each edge moved inwards by margin; the shrunk corners where they meet
+    ox = np.empty(3)
+    oy = np.empty(3)
+    ex = np.empty(3)
+    ey = np.empty(3)
+    lengths = np.empty(3)
+    for i in range(3):
+        ex[i] = vx[(i + 1) % 3] - vx[i]
+        ey[i] = vy[(i + 1) % 3] - vy[i]
+        lengths[i] = math.hypot(ex[i], ey[i])
+        ox[i] = vx[i] - margin * ey[i] / lengths[i]
+        oy[i] = vy[i] + margin * ex[i] / lengths[i]
+    perimeter = lengths.sum()
+    if margin >= abs(ex[0] * ey[1] - ey[0] * ex[1]) / perimeter:
+        # at least the inradius: the incentre, each corner weighted by the opposite side
+        return ((lengths[1] * vx[0] + lengths[2] * vx[1] + lengths[0] * vx[2]) / perimeter,
+                (lengths[1] * vy[0] + lengths[2] * vy[1] + lengths[0] * vy[2]) / perimeter)
+    sx = np.empty(3)
+    sy = np.empty(3)
+    for i in range(3):
+        j = (i + 2) % 3  # the edge before corner i
+        cross = ex[j] * ey[i] - ey[j] * ex[i]
+        t = ((ox[i] - ox[j]) * ey[i] - (oy[i] - oy[j]) * ex[i]) / cross
+        sx[i] = ox[j] + t * ex[j]
+        sy[i] = oy[j] + t * ey[j]
+    inside = True
+    best, bx, by = math.inf, px, py
+    for i in range(3):
+        dx = sx[(i + 1) % 3] - sx[i]
+        dy = sy[(i + 1) % 3] - sy[i]
+        if dx * (py - sy[i]) - dy * (px - sx[i]) < 0.0:
+            inside = False
+        u = min(max(((px - sx[i]) * dx + (py - sy[i]) * dy) / (dx * dx + dy * dy), 0.0), 1.0)
+        qx, qy = sx[i] + u * dx, sy[i] + u * dy
+        d = math.hypot(px - qx, py - qy)
+        if d < best:
+            best, bx, by = d, qx, qy
+    if inside:
+        return px, py
+    return bx, by
 
 
 def _offset_grid(reach: float, step: float) -> np.ndarray:

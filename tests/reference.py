@@ -172,3 +172,71 @@ def support_margin(points_xy, com_xy):
         return -distance
     inside = all(cross(a, b, com) >= 0 for a, b in edges)
     return distance if inside else -distance
+
+
+def _cross2(u, v):
+    return u[0] * v[1] - u[1] * v[0]
+
+
+def nearest_inside(corners, point, margin):
+    """Nearest point to ``point`` at least ``margin`` inside a triangle, by vectors.
+
+    The inward-shifted edges are intersected for the shrunk triangle; the point
+    itself if inside it, else the nearest point of its edges. If ``margin``
+    reaches the inradius (twice the area over the perimeter), the incentre.
+    """
+    corners = np.asarray(corners, float)
+    a, b, c = corners
+    if _cross2(b - a, c - a) < 0:
+        b, c = c, b
+    ring = [a, b, c]
+    sides_len = [np.linalg.norm(q - p) for p, q in zip(ring, ring[1:] + ring[:1], strict=True)]
+    perimeter = sum(sides_len)
+    if margin >= abs(_cross2(b - a, c - a)) / perimeter:
+        # incentre: corners weighted by their opposite sides (|bc|, |ca|, |ab|)
+        return (sides_len[1] * a + sides_len[2] * b + sides_len[0] * c) / perimeter
+    lines = []
+    for p, q in zip(ring, ring[1:] + ring[:1], strict=True):
+        e = q - p
+        lines.append((p + margin * np.array([-e[1], e[0]]) / np.linalg.norm(e), e))
+    shrunk = []
+    for (p1, e1), (p2, e2) in zip(lines[-1:] + lines[:-1], lines, strict=True):
+        t = _cross2(p2 - p1, e2) / _cross2(e1, e2)
+        shrunk.append(p1 + t * e1)
+    point = np.asarray(point, float)
+    sides = list(zip(shrunk, shrunk[1:] + shrunk[:1], strict=True))
+    if all(_cross2(q - p, point - p) >= 0 for p, q in sides):
+        return point
+    candidates = [p + np.clip(np.dot(point - p, q - p) / np.dot(q - p, q - p), 0, 1) * (q - p)
+                  for p, q in sides]
+    return min(candidates, key=lambda x: np.linalg.norm(point - x))
+
+
+def body_rotation(roll, pitch, yaw):
+    """``Rz(yaw) @ Ry(pitch) @ Rx(roll)``."""
+    cr, sr, cp, sp, cy, sy = (math.cos(roll), math.sin(roll), math.cos(pitch),
+                              math.sin(pitch), math.cos(yaw), math.sin(yaw))
+    rz = np.array([[cy, -sy, 0], [sy, cy, 0], [0, 0, 1]])
+    ry = np.array([[cp, 0, sp], [0, 1, 0], [-sp, 0, cp]])
+    rx = np.array([[1, 0, 0], [0, cr, -sr], [0, sr, cr]])
+    return rz @ ry @ rx
+
+
+def first_lift_pose(robot, pose, feet, stance, leg, offsets, need, lift):
+    """First body offset from which ``leg`` lifts with ``need`` of margin and every
+    stance foot is in reach where it stands and ``lift`` above; -1 if none."""
+    r = body_rotation(*pose[3:])
+    others = np.asarray(stance, bool).copy()
+    others[leg] = False
+    for k, (dx, dy) in enumerate(offsets):
+        centre = np.array([pose[0] + dx, pose[1] + dy, pose[2]])
+        if support_margin(feet[others, :2], centre[:2]) < need:
+            continue
+        reachable = True
+        for dz in (0.0, lift):
+            body = (feet + [0.0, 0.0, dz] - centre) @ r  # R^T (p - c), row by row
+            ok = in_workspace(robot, body)
+            reachable &= bool(ok[stance].all())
+        if reachable:
+            return k
+    return -1

@@ -5,11 +5,23 @@ import math
 
 import numpy as np
 import pytest
+from hypothesis import assume, given, settings
+from hypothesis import strategies as st
 
 import pentapod_kin as pk
 from pentapod_kin import terrain
-from pentapod_kin.gait import Planner, Trajectory, simulate, sit_down, stand_up
+from pentapod_kin.gait import (
+    _ESCAPE_OFFSETS,
+    Planner,
+    Trajectory,
+    _first_lift_pose,
+    _nearest_inside,
+    simulate,
+    sit_down,
+    stand_up,
+)
 
+from . import reference
 from .test_gait import check_trajectory
 
 DT = 0.01
@@ -227,6 +239,8 @@ CRAWL_TURN_TICKS = round(4.0 / DT)
 #: at 0.1 m/s, then degrees turned in the 4 s at 0.5 rad/s.
 CRAWL_WALK_M = 0.4
 CRAWL_TURN_DEG = 60.0
+#: Rounding allowance on crawl geometry (sway targets), metres.
+POSITION_TOL_M = 1e-9
 
 
 #: Closest a working leg may come to the tucked one (centre lines; the hips
@@ -252,10 +266,12 @@ def walked_and_turned(traj):
             math.degrees(traj.body[-1, 5] - traj.body[CRAWL_WALK_TICKS, 5]))
 
 
-def check_disabled_leg(robot, traj, leg):
-    """The disabled leg is tucked clear of the ground and its neighbours, still, never down."""
+def check_disabled_leg(robot, traj, leg, ground=None):
+    """The disabled leg is tucked clear of the ground, still, never down."""
     assert not traj.contact[:, leg].any()
-    assert traj.feet[:, leg, 2].min() > 0.01  # clear of the ground from the first row
+    foot = traj.feet[:, leg]
+    height = foot[:, 2] - (0.0 if ground is None else ground(foot[:, 0], foot[:, 1]))
+    assert height.min() > 0.01  # clear of the ground from the first row
     np.testing.assert_array_equal(traj.angles[:, leg], np.broadcast_to(traj.angles[0, leg],
                                                                        (traj.t.size, 3)))
 
@@ -280,6 +296,28 @@ def test_a_disabled_leg_is_tucked_up_and_the_others_crawl_and_turn(leg):
     assert turned >= CRAWL_TURN_DEG
 
 
+#: Crawling on a 10% incline or 20 mm blocks (beyond the issue, which asks the
+#: crawl on flat ground): what every disabled leg reaches, metres and degrees.
+CRAWL_TERRAIN_WALK_M = 0.3
+CRAWL_TERRAIN_TURN_DEG = 60.0
+CRAWL_TERRAINS = {name: TERRAINS[name] for name in
+                  ("incline-0deg", "incline-90deg", "incline-180deg", "blocks-20mm")}
+
+
+@pytest.mark.parametrize("ground", CRAWL_TERRAINS.values(), ids=CRAWL_TERRAINS.keys())
+@pytest.mark.parametrize("leg", range(ROBOT.n_legs))
+def test_a_crawl_walks_and_turns_on_inclines_and_blocks(leg, ground):
+    robot = ROBOT.for_disabled_legs((leg,))
+    traj = simulate(robot, crawl_commands(), dt=DT, disabled_legs=(leg,),
+                    min_margin=DISABLED_MARGIN, terrain=ground)
+    check_trajectory(robot, traj, DT, DISABLED_MARGIN, ground=ground)
+    check_disabled_leg(robot, traj, leg, ground)
+    walked, turned = walked_and_turned(traj)
+    print(f"leg {leg} disabled: {walked:.3f} m in 8 s, {turned:.1f} deg in 4 s")
+    assert walked >= CRAWL_TERRAIN_WALK_M
+    assert turned >= CRAWL_TERRAIN_TURN_DEG
+
+
 @pytest.mark.parametrize("leg", [0, 2])
 @pytest.mark.parametrize("heading", np.arange(8) * math.pi / 4)
 def test_a_crawl_walks_every_way_from_a_stand(leg, heading):
@@ -290,6 +328,67 @@ def test_a_crawl_walks_every_way_from_a_stand(leg, heading):
     check_trajectory(robot, traj, DT, DISABLED_MARGIN)
     check_disabled_leg(robot, traj, leg)
     assert np.hypot(*traj.body[-1, :2]) >= CRAWL_WALK_M
+
+
+@settings(max_examples=40, deadline=None)
+@given(st.integers(0, ROBOT.n_legs - 1),
+       st.lists(st.tuples(st.floats(-0.15, 0.15), st.floats(-0.15, 0.15), st.floats(-0.8, 0.8),
+                          st.integers(1, 150), st.booleans()), min_size=1, max_size=6))
+def test_any_crawl_command_keeps_every_invariant(leg, pieces):
+    # commands changing, stopping and lost (received False) while crawling
+    robot = ROBOT.for_disabled_legs((leg,))
+    commands = np.concatenate([np.tile(p[:3], (p[3], 1)) for p in pieces])
+    received = np.concatenate([np.full(p[3], p[4]) for p in pieces])
+    traj = simulate(robot, commands, dt=DT, disabled_legs=(leg,), min_margin=DISABLED_MARGIN,
+                    received=received)
+    check_trajectory(robot, traj, DT, DISABLED_MARGIN)
+    check_disabled_leg(robot, traj, leg)
+
+
+@settings(max_examples=100, deadline=None)
+@given(st.lists(st.floats(-0.3, 0.3), min_size=8, max_size=8), st.floats(0.0, 0.05))
+def test_the_sway_target_is_the_nearest_point_far_enough_inside(values, margin):
+    corners = np.array(values[:6]).reshape(3, 2)
+    point = np.array(values[6:])
+    (ax, ay), (bx, by) = corners[1] - corners[0], corners[2] - corners[0]
+    assume(abs(ax * by - ay * bx) / 2 > 1e-4)  # not a sliver
+    got = np.array(_nearest_inside(corners, point[0], point[1], margin))
+    np.testing.assert_allclose(got, reference.nearest_inside(corners, point, margin),
+                               atol=POSITION_TOL_M)
+    inside = reference.support_margin(corners, got)
+    sides = np.linalg.norm(corners - np.roll(corners, -1, axis=0), axis=1)
+    inradius = abs(ax * by - ay * bx) / sides.sum()
+    if margin >= inradius:
+        assert inside == pytest.approx(inradius, abs=POSITION_TOL_M)  # the deepest point
+    else:
+        assert inside >= margin - POSITION_TOL_M
+        # nothing far enough inside is nearer (a seeded sample of the triangle)
+        w = np.random.default_rng(0).dirichlet(np.ones(3), 400)
+        sample = w @ corners
+        far = np.array([reference.support_margin(corners, q) >= margin for q in sample])
+        nearest = np.linalg.norm(sample[far] - point, axis=1).min(initial=np.inf)
+        assert np.linalg.norm(got - point) <= nearest + POSITION_TOL_M
+    if reference.support_margin(corners, point) >= margin + POSITION_TOL_M:
+        np.testing.assert_array_equal(got, point)
+
+
+def test_the_escape_search_matches_the_reference():
+    robot = ROBOT.for_disabled_legs((2,))
+    planner = Planner(robot, DT, disabled_legs=(2,), min_margin=DISABLED_MARGIN)
+    offsets = _ESCAPE_OFFSETS[::7]
+    found = 0
+    for tick in range(240):
+        planner.step((0.1, 0.03, 0.2))
+        if tick % 20:
+            continue
+        state = planner.state
+        for leg in (0, 1, 3, 4):
+            args = (state.body, state.feet, state.contact, leg, offsets, 0.011,
+                    planner.lift_height)
+            got = _first_lift_pose(robot._params, *args)
+            assert got == reference.first_lift_pose(robot, *args)
+            found += got >= 0
+    assert found > 0
 
 
 @pytest.mark.parametrize("leg", range(ROBOT.n_legs))
