@@ -2,7 +2,8 @@
 
 The issue's budget is under 1 s for the 6,000 ticks (under 170 us a tick). The
 same walk on rough ground (blocks up to 20 mm: footholds, swing clearance and
-body height from the terrain each tick) is timed beside it.
+body height from the terrain each tick) and as a crawl with leg 0 disabled
+(sway target and escape search each tick) are timed beside it.
 Baselines in the same run: the inverse kinematics alone for one pose per tick,
 through the public call (pentapod_kin.inverse) and through the seed-style
 plain-Python per-leg loop (pentapod_kin.baselines.PythonKinematics), so the
@@ -54,6 +55,18 @@ def test_planner_60s_rough_ground(benchmark, robot):
     benchmark.extra_info.update(ticks=TICKS)
     traj = benchmark.pedantic(simulate, args=(robot, commands),
                               kwargs={"terrain": ground, "min_margin": 0.005}, rounds=3,
+                              iterations=1)
+    assert traj.t.shape == (TICKS + 1,)
+
+
+def test_planner_60s_crawl(benchmark, robot):
+    commands = maneuver()
+    crawler = robot.for_disabled_legs((0,))
+    options = {"disabled_legs": (0,), "min_margin": 0.005}
+    simulate(crawler, commands[:10], **options)
+    benchmark.group = "planner: 6000 ticks"
+    benchmark.extra_info.update(ticks=TICKS)
+    traj = benchmark.pedantic(simulate, args=(crawler, commands), kwargs=options, rounds=3,
                               iterations=1)
     assert traj.t.shape == (TICKS + 1,)
 
