@@ -66,6 +66,7 @@ def progress(traj):
 def flat_walk():
     traj = simulate(ROBOT, COMMANDS, dt=DT)
     check_trajectory(ROBOT, traj, DT, FLAT_MARGIN)
+    print(f"flat: progress {progress(traj):.3f} m, min margin {traj.margin.min() * 1e3:.1f} mm")
     return traj
 
 
@@ -74,7 +75,9 @@ def test_maneuver_on_terrain_within_the_time_rule(name, flat_walk):
     ground = TERRAINS[name]
     traj = simulate(ROBOT, COMMANDS, dt=DT, terrain=ground, min_margin=ROUGH_MARGIN)
     check_trajectory(ROBOT, traj, DT, ROUGH_MARGIN, ground=ground)
-    assert progress(flat_walk) / progress(traj) <= MAX_TIME_RATIO
+    ratio = progress(flat_walk) / progress(traj)
+    print(f"{name}: time ratio {ratio:.3f}, min margin {traj.margin.min() * 1e3:.1f} mm")
+    assert ratio <= MAX_TIME_RATIO
     # level body, standing over the ground plane under its feet
     np.testing.assert_array_equal(traj.body[:, 3:5], 0.0)
     tolerance = ROUGH_HEIGHT_M if name.startswith("blocks") else PLANE_HEIGHT_M
@@ -99,12 +102,16 @@ def test_raised_flat_ground():
 
 
 @pytest.mark.parametrize("direction_deg", [0, 135])
-def test_attitude_follows_the_ground_plane(direction_deg):
+def test_attitude_follows_the_ground_plane(direction_deg, flat_walk):
     direction = math.radians(direction_deg)
     ground = terrain.incline(0.10, direction)
-    traj = simulate(ROBOT, COMMANDS[:1200], dt=DT, terrain=ground, min_margin=ROUGH_MARGIN,
+    traj = simulate(ROBOT, COMMANDS, dt=DT, terrain=ground, min_margin=ROUGH_MARGIN,
                     attitude="ground")
     check_trajectory(ROBOT, traj, DT, ROUGH_MARGIN, ground=ground)
+    ratio = progress(flat_walk) / progress(traj)
+    print(f"incline-{direction_deg}deg, attitude ground: time ratio {ratio:.3f}, "
+          f"min margin {traj.margin.min() * 1e3:.1f} mm")
+    assert ratio <= MAX_TIME_RATIO
     normal = np.array([-0.1 * math.cos(direction), -0.1 * math.sin(direction), 1.0])
     normal /= np.linalg.norm(normal)
     roll, pitch, yaw = traj.body[:, 3], traj.body[:, 4], traj.body[:, 5]
@@ -318,7 +325,7 @@ def test_a_crawl_walks_and_turns_on_inclines_and_blocks(leg, ground):
     assert turned >= CRAWL_TERRAIN_TURN_DEG
 
 
-@pytest.mark.parametrize("leg", [0, 2])
+@pytest.mark.parametrize("leg", range(ROBOT.n_legs))
 @pytest.mark.parametrize("heading", np.arange(8) * math.pi / 4)
 def test_a_crawl_walks_every_way_from_a_stand(leg, heading):
     robot = ROBOT.for_disabled_legs((leg,))
