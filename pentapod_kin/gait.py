@@ -1175,7 +1175,8 @@ class Planner:
         others = self._active.copy()
         others[self._sequence[self._turn]] = False
         need = self.min_margin + _LIFT_MARGIN_BUFFER + _SWAY_MARGIN
-        target = np.array(_nearest_inside(landed[others, :2], place[0], place[1], need))
+        tx, ty, _ = _nearest_inside(landed[others, :2], place[0], place[1], need)
+        target = np.array([tx, ty])
         velocity = walk + _SWAY_GAIN * (target - self._pose[:2])
         cap = max(speed, _SWAY_SPEED)
         velocity *= min(1.0, cap / max(math.hypot(*velocity), _STILL))
@@ -1653,19 +1654,47 @@ class Planner:
 
 
 @njit(**JIT)
-def _nearest_inside(corners, px, py, margin):
+def _nearest_inside(points, px, py, margin):
+    """Nearest point to ``(px, py)`` at least ``margin`` inside the hull of ``points`` (K, 2).
+
+    Searched over the triangles of the points (each lies inside the hull, so a
+    point that far inside one is that far inside the hull): exact for three,
+    conservative for more. Where no point is that far inside any, the incentre
+    of the triangle with the largest inradius (the deepest point found).
+    Returns ``(x, y, found)``.
+    """
+    k = points.shape[0]
+    corners = np.empty((3, 2))
+    best, bx, by, found = math.inf, px, py, False
+    deepest = -math.inf
+    for i in range(k):
+        for j in range(i + 1, k):
+            for m in range(j + 1, k):
+                corners[0] = points[i]
+                corners[1] = points[j]
+                corners[2] = points[m]
+                x, y, inradius = _nearest_in_triangle(corners, px, py, margin)
+                if inradius > margin:
+                    d = math.hypot(x - px, y - py)
+                    if d < best:
+                        best, bx, by, found = d, x, y, True
+                elif not found and inradius > deepest:
+                    deepest, bx, by = inradius, x, y
+    return bx, by, found
+
+
+@njit(**JIT)
+def _nearest_in_triangle(corners, px, py, margin):
     """Nearest point to ``(px, py)`` at least ``margin`` inside the triangle ``corners`` (3, 2).
 
-    The incentre (the point deepest inside) if no point is that far inside.
+    Returns ``(x, y, inradius)``; where ``margin`` is not below the inradius,
+    ``(x, y)`` is the incentre (the point deepest inside).
     """
     vx = corners[:, 0].copy()
     vy = corners[:, 1].copy()
     if (vx[1] - vx[0]) * (vy[2] - vy[0]) - (vy[1] - vy[0]) * (vx[2] - vx[0]) < 0.0:
         vx[1], vx[2] = vx[2], vx[1]
         vy[1], vy[2] = vy[2], vy[1]
-    # each edge moved inwards by margin; the shrunk corners where they meet
-    ox = np.empty(3)
-    oy = np.empty(3)
     ex = np.empty(3)
     ey = np.empty(3)
     lengths = np.empty(3)
@@ -1673,13 +1702,22 @@ def _nearest_inside(corners, px, py, margin):
         ex[i] = vx[(i + 1) % 3] - vx[i]
         ey[i] = vy[(i + 1) % 3] - vy[i]
         lengths[i] = math.hypot(ex[i], ey[i])
-        ox[i] = vx[i] - margin * ey[i] / lengths[i]
-        oy[i] = vy[i] + margin * ex[i] / lengths[i]
     perimeter = lengths.sum()
-    if margin >= abs(ex[0] * ey[1] - ey[0] * ex[1]) / perimeter:
+    if perimeter == 0.0:
+        return vx[0], vy[0], 0.0
+    inradius = abs(ex[0] * ey[1] - ey[0] * ex[1]) / perimeter
+    if margin >= inradius:
         # at least the inradius: the incentre, each corner weighted by the opposite side
         return ((lengths[1] * vx[0] + lengths[2] * vx[1] + lengths[0] * vx[2]) / perimeter,
-                (lengths[1] * vy[0] + lengths[2] * vy[1] + lengths[0] * vy[2]) / perimeter)
+                (lengths[1] * vy[0] + lengths[2] * vy[1] + lengths[0] * vy[2]) / perimeter,
+                inradius)
+    # each edge moved inwards by margin (inradius > margin: no edge has length 0);
+    # the shrunk corners where they meet
+    ox = np.empty(3)
+    oy = np.empty(3)
+    for i in range(3):
+        ox[i] = vx[i] - margin * ey[i] / lengths[i]
+        oy[i] = vy[i] + margin * ex[i] / lengths[i]
     sx = np.empty(3)
     sy = np.empty(3)
     for i in range(3):
@@ -1701,8 +1739,8 @@ def _nearest_inside(corners, px, py, margin):
         if d < best:
             best, bx, by = d, qx, qy
     if inside:
-        return px, py
-    return bx, by
+        return px, py, inradius
+    return bx, by, inradius
 
 
 def _offset_grid(reach: float, step: float) -> np.ndarray:

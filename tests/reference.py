@@ -5,6 +5,7 @@ Written independently of the package, from the report's equations as stated
 module, so the kernels can be checked against something simple.
 """
 
+import itertools
 import math
 
 import numpy as np
@@ -178,38 +179,54 @@ def _cross2(u, v):
     return u[0] * v[1] - u[1] * v[0]
 
 
-def nearest_inside(corners, point, margin):
-    """Nearest point to ``point`` at least ``margin`` inside a triangle, by vectors.
+def nearest_in_triangle(corners, point, margin):
+    """Nearest point to ``point`` at least ``margin`` inside a triangle, by vectors, and
+    the triangle's inradius (twice the area over the perimeter).
 
     The inward-shifted edges are intersected for the shrunk triangle; the point
     itself if inside it, else the nearest point of its edges. If ``margin``
-    reaches the inradius (twice the area over the perimeter), the incentre.
+    reaches the inradius, the incentre.
     """
     corners = np.asarray(corners, float)
     a, b, c = corners
     if _cross2(b - a, c - a) < 0:
         b, c = c, b
     ring = [a, b, c]
-    sides_len = [np.linalg.norm(q - p) for p, q in zip(ring, ring[1:] + ring[:1], strict=True)]
-    perimeter = sum(sides_len)
-    if margin >= abs(_cross2(b - a, c - a)) / perimeter:
+    edges = list(zip(ring, ring[1:] + ring[:1], strict=True))
+    lengths = [np.linalg.norm(q - p) for p, q in edges]
+    perimeter = sum(lengths)
+    inradius = abs(_cross2(b - a, c - a)) / perimeter
+    if margin >= inradius:
         # incentre: corners weighted by their opposite sides (|bc|, |ca|, |ab|)
-        return (sides_len[1] * a + sides_len[2] * b + sides_len[0] * c) / perimeter
-    lines = []
-    for p, q in zip(ring, ring[1:] + ring[:1], strict=True):
-        e = q - p
-        lines.append((p + margin * np.array([-e[1], e[0]]) / np.linalg.norm(e), e))
+        return (lengths[1] * a + lengths[2] * b + lengths[0] * c) / perimeter, inradius
+    lines = [(p + margin * np.array([-(q - p)[1], (q - p)[0]]) / np.linalg.norm(q - p), q - p)
+             for p, q in edges]
     shrunk = []
     for (p1, e1), (p2, e2) in zip(lines[-1:] + lines[:-1], lines, strict=True):
-        t = _cross2(p2 - p1, e2) / _cross2(e1, e2)
-        shrunk.append(p1 + t * e1)
+        shrunk.append(p1 + _cross2(p2 - p1, e2) / _cross2(e1, e2) * e1)
     point = np.asarray(point, float)
     sides = list(zip(shrunk, shrunk[1:] + shrunk[:1], strict=True))
     if all(_cross2(q - p, point - p) >= 0 for p, q in sides):
-        return point
+        return point, inradius
     candidates = [p + np.clip(np.dot(point - p, q - p) / np.dot(q - p, q - p), 0, 1) * (q - p)
                   for p, q in sides]
-    return min(candidates, key=lambda x: np.linalg.norm(point - x))
+    return min(candidates, key=lambda x: np.linalg.norm(point - x)), inradius
+
+
+def nearest_inside(points, point, margin):
+    """Over every triangle of ``points``: the nearest point to ``point`` at least
+    ``margin`` inside one, and True; else the incentre of the widest one, and False."""
+    found = []
+    widest = None
+    for i, j, k in itertools.combinations(range(len(points)), 3):
+        x, inradius = nearest_in_triangle(points[[i, j, k]], point, margin)
+        if inradius > margin:
+            found.append(x)
+        elif widest is None or inradius > widest[1]:
+            widest = (x, inradius)
+    if found:
+        return min(found, key=lambda x: np.linalg.norm(point - x)), True
+    return widest[0], False
 
 
 def body_rotation(roll, pitch, yaw):

@@ -353,30 +353,32 @@ def test_any_crawl_command_keeps_every_invariant(leg, pieces):
 
 
 @settings(max_examples=100, deadline=None)
-@given(st.lists(st.floats(-0.3, 0.3), min_size=8, max_size=8), st.floats(0.0, 0.05))
+@given(st.integers(3, 5).flatmap(
+           lambda k: st.lists(st.floats(-0.3, 0.3), min_size=2 * k + 2, max_size=2 * k + 2)),
+       st.floats(0.001, 0.05))  # the planner asks at least the lift and sway buffers
 def test_the_sway_target_is_the_nearest_point_far_enough_inside(values, margin):
-    corners = np.array(values[:6]).reshape(3, 2)
-    point = np.array(values[6:])
-    (ax, ay), (bx, by) = corners[1] - corners[0], corners[2] - corners[0]
+    points = np.array(values[:-2]).reshape(-1, 2)
+    point = np.array(values[-2:])
+    (ax, ay), (bx, by) = points[1] - points[0], points[2] - points[0]
     assume(abs(ax * by - ay * bx) / 2 > 1e-4)  # not a sliver
-    got = np.array(_nearest_inside(corners, point[0], point[1], margin))
-    np.testing.assert_allclose(got, reference.nearest_inside(corners, point, margin),
-                               atol=POSITION_TOL_M)
-    inside = reference.support_margin(corners, got)
-    sides = np.linalg.norm(corners - np.roll(corners, -1, axis=0), axis=1)
-    inradius = abs(ax * by - ay * bx) / sides.sum()
-    if margin >= inradius:
-        assert inside == pytest.approx(inradius, abs=POSITION_TOL_M)  # the deepest point
-    else:
-        assert inside >= margin - POSITION_TOL_M
-        # nothing far enough inside is nearer (a seeded sample of the triangle)
+    x, y, found = _nearest_inside(points, point[0], point[1], margin)
+    got = np.array([x, y])
+    want, want_found = reference.nearest_inside(points, point, margin)
+    assert found == want_found
+    np.testing.assert_allclose(got, want, atol=POSITION_TOL_M)
+    inside = reference.support_margin(points, got)
+    if not found:
+        return
+    assert inside >= margin - POSITION_TOL_M
+    if len(points) == 3:
+        # exact for a triangle: nothing far enough inside is nearer (a seeded sample)
         w = np.random.default_rng(0).dirichlet(np.ones(3), 400)
-        sample = w @ corners
-        far = np.array([reference.support_margin(corners, q) >= margin for q in sample])
+        sample = w @ points
+        far = np.array([reference.support_margin(points, q) >= margin for q in sample])
         nearest = np.linalg.norm(sample[far] - point, axis=1).min(initial=np.inf)
         assert np.linalg.norm(got - point) <= nearest + POSITION_TOL_M
-    if reference.support_margin(corners, point) >= margin + POSITION_TOL_M:
-        np.testing.assert_array_equal(got, point)
+        if reference.support_margin(points, point) >= margin + POSITION_TOL_M:
+            np.testing.assert_array_equal(got, point)
 
 
 def test_the_escape_search_matches_the_reference():
@@ -396,6 +398,25 @@ def test_the_escape_search_matches_the_reference():
             assert got == reference.first_lift_pose(robot, *args)
             found += got >= 0
     assert found > 0
+
+
+#: Other robots crawling on the legs left (more than four: the sway target is
+#: searched over the triangles of the feet down): metres in 8 s, degrees in 4 s.
+OTHER_CRAWL_WALK_M = 0.3
+OTHER_CRAWL_TURN_DEG = 45.0
+
+
+@pytest.mark.parametrize(("n_legs", "disabled"), [(6, (0,)), (6, (0, 3)), (7, (0,)), (8, (1,))])
+def test_other_robots_crawl_on_the_legs_left(n_legs, disabled):
+    robot = pk.Robot(n_legs=n_legs).for_disabled_legs(disabled)
+    traj = simulate(robot, crawl_commands(), dt=DT, disabled_legs=disabled,
+                    min_margin=DISABLED_MARGIN)
+    check_trajectory(robot, traj, DT, DISABLED_MARGIN)
+    for leg in disabled:
+        check_disabled_leg(robot, traj, leg)
+    walked, turned = walked_and_turned(traj)
+    print(f"{n_legs} legs, {disabled} disabled: {walked:.3f} m in 8 s, {turned:.1f} deg in 4 s")
+    assert walked >= OTHER_CRAWL_WALK_M and turned >= OTHER_CRAWL_TURN_DEG
 
 
 @pytest.mark.parametrize("leg", range(ROBOT.n_legs))
