@@ -24,7 +24,10 @@ put down. What this planner adds:
   two legs are in the air. A leg that cannot lift is helped by another
   stepping to where it best props the body up;
 - swings at servo speed: each tick a swing foot advances along its path
-  (lift, move, lower; body frame) as far as ``servo_speed`` allows;
+  (lift, move, lower; body frame) as far as ``servo_speed`` allows; it
+  rises and is lowered vertically in the world (held over its lift-off and
+  touchdown points while low), so the body moving on neither scuffs it
+  along the ground nor lands it beside its foothold;
 - hard limits: the body's motion each tick is scaled down (bisection) until
   every stance foot is reachable (also at swing height, so it can always
   lift), inside the joint limits, no joint moves faster than
@@ -37,9 +40,8 @@ On uneven ground (``terrain=``, a vectorised ``height(x, y)``):
   and footholds with higher ground within 10 mm (the foot of a block's edge,
   where the foot will be when it is lowered) are passed over;
 - swings rise ``lift_height`` above the highest ground along their path (over
-  the straight line from lift-off to touchdown), and rise and are lowered
-  vertically in the world: the body moving on neither drags a low foot into
-  a block nor lands it beside its foothold;
+  the straight line from lift-off to touchdown); held vertical while low,
+  they are not dragged into the side of a block;
 - the body keeps ``stand_height`` above the plane fitted to the footholds
   (level, or tilted with that plane), settling at a finite speed within the
   same limits as the walk;
@@ -377,10 +379,18 @@ def _body_feasible(p, pose, twist, settle, scale, dt, feet, stance, prev, max_st
             angles[leg, 1] = prev[leg, 1]
             angles[leg, 2] = prev[leg, 2]
             if held[leg]:
-                # one held over a point in the world must be able to stay there
+                # one held over a point in the world must be able to reach that
+                # point, and to stay where it is within the servo speed
                 bx, by, bz = _to_body(r, new_pose, held_world[leg, 0], held_world[leg, 1],
                                       held_world[leg, 2])
                 if not solve_foot(bx, by, bz, p, leg)[3]:
+                    return False
+                bx, by, bz = _to_body(r, new_pose, feet[leg, 0], feet[leg, 1], feet[leg, 2])
+                still = _solve_within(p, leg, bx, by, bz, prev, max_step, angles)
+                angles[leg, 0] = prev[leg, 0]
+                angles[leg, 1] = prev[leg, 1]
+                angles[leg, 2] = prev[leg, 2]
+                if not still:
                     return False
             continue
         bx, by, bz = _to_body(r, new_pose, feet[leg, 0], feet[leg, 1], feet[leg, 2])
@@ -419,8 +429,8 @@ def _body_kernel(p, pose, twist, settle, dt, feet, stance, prev, max_step, min_m
     leg (the next to step) liftable with ``lift_margin`` once the swing feet
     have landed on their targets; every ``held`` swing foot (kept over a
     point in the world: lift-off while rising, touchdown while lowered)
-    able to reach that point ``held_world``. A limit already broken may not
-    get worse.
+    able to reach that point ``held_world`` and to stay where it is in the
+    world within ``max_step``. A limit already broken may not get worse.
     Swing feet are carried by the body. Writes the pose reached and the joint
     angles there. Scale 0 (standing) always works when the previous tick was
     feasible.
@@ -536,16 +546,18 @@ def _swing_advance(p, leg, u0, high, x, y, z, tx, ty, tz, z0, lift, direct, prev
 
 @njit(**JIT)
 def _swing_kernel(p, pose, feet, swing_body, contact, phase, target_body, start_z, lift,
-                  du_max, prev, max_step, max_drop, hold, active, angles):
+                  du_max, prev, max_step, max_drop, active, angles):
     """Advance every swing foot as far along its path as the servos allow.
 
     Swing feet move in the body frame; their world positions are then put at
     ``pose``. ``lift`` is each leg's swing height (raised over high ground).
     Where the path leaves the workspace (a hole between the samples it was
     checked at, or a target moved under a moving body), the foot heads
-    straight for its target instead. With ``hold``, a foot still rising
-    (no horizontal progress yet) is first put back over its world position
-    of the last tick (``feet``), if the servos allow. A foot coming down
+    straight for its target instead. A foot low in its swing (rising, with no
+    horizontal progress yet, or being lowered over its target) is first put
+    back over its world position of the last tick (``feet``), if the servos
+    allow, so it leaves and meets the ground straight up and down while the
+    body moves on. A foot coming down
     drops at most ``max_drop`` a tick. A leg not ``active`` (disabled) is
     carried by the body at ``swing_body``.
     """
@@ -563,7 +575,7 @@ def _swing_kernel(p, pose, feet, swing_body, contact, phase, target_body, start_
         u0 = phase[leg]
         x, y, z = swing_body[leg, 0], swing_body[leg, 1], swing_body[leg, 2]
         tx, ty, tz = target_body[leg, 0], target_body[leg, 1], target_body[leg, 2]
-        if hold and u0 <= _RISE_FRACTION:
+        if u0 <= _RISE_FRACTION or u0 >= 1.0 - _RISE_FRACTION:
             hx, hy, hz = _to_body(r, pose, feet[leg, 0], feet[leg, 1], feet[leg, 2])
             if _solve_within(p, leg, hx, hy, hz, prev, max_step, angles):
                 # angles written there: the held point stands if no step is found
@@ -1034,12 +1046,11 @@ class Planner:
         self._plan_lifts(command)
         p = self.robot._params
         twist = self._crawl_twist(command) if self.disabled_legs else command
-        # on uneven ground, or feeling for it, feet are held over the ground
-        # while low and the body settles over them
-        uneven = not self._flat or sensed is not None
-        if uneven:
+        # on uneven ground, or feeling for it, the body settles over the feet
+        if not self._flat or sensed is not None:
             self._settle_body()
-        held, held_world = self._held() if uneven else (self._no_legs, self._feet)
+        # low swing feet are held over the ground: no scuff at lift-off or touchdown
+        held, held_world = self._held()
         self._scale = _body_kernel(
             p, self._pose, twist, self._settle, self.dt, self._feet, self._contact,
             self._angles, self._max_step, self.min_margin,
@@ -1050,7 +1061,7 @@ class Planner:
         )
         self._pose, self._next_pose = self._next_pose, self._pose
         self._velocity = self._scale * twist
-        if uneven and not self._all_down():
+        if not self._all_down():
             self._hold_swings_in_world()
         if sensed is not None:
             self._was_contact[:] = self._contact
@@ -1058,7 +1069,7 @@ class Planner:
             p, self._pose, self._feet, self._swing_body, self._contact, self._phase,
             self._target_body, self._start_z, self._swing_lift, self._du_max, self._angles,
             self._max_step, math.inf if sensed is None else self.touchdown_speed * self.dt,
-            uneven, self._active, self._next_angles,
+            self._active, self._next_angles,
         )
         self._angles, self._next_angles = self._next_angles, self._angles
         if sensed is not None:
@@ -1307,13 +1318,14 @@ class Planner:
         return rising | lowering, points
 
     def _hold_swings_in_world(self) -> None:
-        """Keep swings on uneven ground vertical in the world where they are low.
+        """Keep swings vertical in the world where they are low.
 
         While a swing foot is lowered it stays over its touchdown point in the
         world (:func:`_swing_kernel` holds it over its lift-off point while it
-        rises): the body moving on does not drag it into the side of a block.
-        In between, the target moves with the body and stays on the ground
-        under it.
+        rises): the body moving on neither scuffs it along the ground at
+        lift-off or touchdown nor drags it into the side of a block. In
+        between, the target moves with the body and stays on the ground under
+        it.
         """
         swing = ~self._contact & self._active
         lowering = swing & (self._phase >= 1.0 - _RISE_FRACTION)
@@ -1983,6 +1995,32 @@ class _Recorder:
                 angles[moving] = (a + (b - a) * (k / ticks))[moving]
                 self.add(body, angles, contact)
 
+    def foot_moves(self, body: np.ndarray, waypoints: np.ndarray, contact: np.ndarray,
+                   moving: np.ndarray) -> None:
+        """Move the ``moving`` feet in straight lines through ``waypoints`` at servo speed.
+
+        ``waypoints`` (K, n, 3) are body-frame feet: a foot put down or lifted
+        goes straight down or up. Raises ValueError if a foot on the way is out
+        of reach.
+        """
+        max_step = self.robot.servo_speed * self.dt
+        for a, b in zip(waypoints[:-1], waypoints[1:], strict=True):
+            start = self.rows[-1][1]
+            ticks = 1
+            while True:
+                u = (np.arange(1, ticks + 1) / ticks)[:, None, None]
+                q, ok = inverse(self.robot, a + u * (b - a))
+                if not ok[:, moving].all():
+                    raise ValueError("a foot's straight path leaves its workspace")
+                step = np.abs(np.diff(np.concatenate([start[None], q]), axis=0))[:, moving].max()
+                if step <= max_step:
+                    break
+                ticks = math.ceil(ticks * step / max_step)
+            for row in q:
+                angles = start.copy()
+                angles[moving] = row[moving]
+                self.add(body, angles, contact)
+
     def trajectory(self) -> Trajectory:
         body = np.array([r[0] for r in self.rows])
         angles = np.array([r[1] for r in self.rows])
@@ -2052,8 +2090,7 @@ def stand_up(robot: Robot, angles: Any, dt: float = 0.01) -> Trajectory:
                          "above the ground")
     every = np.ones(n, dtype=np.bool_)
     record.joint_moves(resting, path, np.zeros(n, dtype=np.bool_), every)
-    record.joint_moves(resting, np.stack([q_above, q_ready]), np.zeros(n, dtype=np.bool_),
-                       every)
+    record.foot_moves(resting, np.stack([above, ready]), np.zeros(n, dtype=np.bool_), every)
     record.rows[-1][2][:] = True
     # raise the body over the feet, as fast as the servos allow
     body = resting.copy()
@@ -2093,7 +2130,13 @@ def stand_up(robot: Robot, angles: Any, dt: float = 0.01) -> Trajectory:
         moving = np.zeros(n, dtype=np.bool_)
         moving[leg] = True
         contact[leg] = False
-        record.joint_moves(body, path, contact, moving)
+        # straight up off the ground, over in joint space, straight down onto it
+        try:
+            record.foot_moves(body, legs[:2], contact, moving)
+            record.joint_moves(body, path[1:3], contact, moving)
+            record.foot_moves(body, legs[2:], contact, moving)
+        except ValueError:
+            raise ValueError(f"leg {leg} cannot step in to its neutral point") from None
         contact[leg] = True
         record.rows[-1][2][leg] = True
         angles_now = record.rows[-1][1]

@@ -205,9 +205,9 @@ def test_stride_has_the_layouts_symmetry():
 
 
 #: The default robot's sustained speed per heading (degrees: m/s), as printed by
-#: examples/speed_table.py (the gait issue's measured speed table) at commit 556a678.
-SPEED_TABLE = {0: 0.227, 30: 0.223, 60: 0.223, 90: 0.223, 120: 0.212, 150: 0.226,
-               180: 0.227, 210: 0.215, 240: 0.205, 270: 0.226, 300: 0.224, 330: 0.210}
+#: examples/speed_table.py (the README's speed table), swings vertical while low.
+SPEED_TABLE = {0: 0.197, 30: 0.185, 60: 0.196, 90: 0.200, 120: 0.200, 150: 0.218,
+               180: 0.194, 210: 0.204, 240: 0.190, 270: 0.197, 300: 0.208, 330: 0.192}
 
 
 def equivalent_heading(degrees):

@@ -16,6 +16,10 @@ from .reference import support_margin as reference_margin
 #: Tolerances, named once.
 CONSISTENT_M = 1e-9  # feet == body pose applied to forward(angles)
 SLIP_M = 1e-12  # a stance foot between two rows
+#: A foot lifting off or touching down moves at most this much sideways per
+#: unit up or down: straight up and down, or along the ground's normal with the
+#: body tilted to a 10% incline (attitude="ground"; 0.1 is inside any friction cone).
+TOUCHDOWN_SLOPE = 0.1 + 1e-9
 LIMIT_RAD = 1e-12  # joint limits (inclusive)
 SPEED_RAD = 1e-9  # joint change per tick against servo_speed * dt
 GROUND_M = 1e-12
@@ -66,10 +70,15 @@ def check_trajectory(robot, traj, dt=DT, min_margin=MIN_MARGIN, ground=None,
     assert (traj.angles <= lim[..., 1] + LIMIT_RAD).all()
     step = np.abs(np.diff(traj.angles, axis=0)).max(initial=0.0)
     assert step <= robot.servo_speed * dt + SPEED_RAD
-    # stance feet never slip
+    # stance feet never slip, and feet leave and meet the ground (nearly)
+    # straight up and down: no scuff across the tick of a lift-off or touchdown
     held = traj.contact[1:] & traj.contact[:-1]
     slip = np.linalg.norm(traj.feet[1:] - traj.feet[:-1], axis=-1)[held]
     assert slip.max(initial=0.0) <= SLIP_M
+    changed = traj.contact[1:] != traj.contact[:-1]
+    move = (traj.feet[1:] - traj.feet[:-1])[changed]
+    sideways = np.hypot(move[:, 0], move[:, 1])
+    assert (sideways <= TOUCHDOWN_SLOPE * np.abs(move[:, 2]) + SLIP_M).all()
     # stance feet on the ground, swing feet above it
     floor = 0.0 if ground is None else ground(traj.feet[..., 0], traj.feet[..., 1])
     height = traj.feet[..., 2] - floor
