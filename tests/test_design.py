@@ -206,8 +206,8 @@ def test_stride_has_the_layouts_symmetry():
 
 #: The default robot's sustained speed per heading (degrees: m/s), as printed by
 #: examples/speed_table.py (the README's speed table), swings vertical while low.
-SPEED_TABLE = {0: 0.197, 30: 0.185, 60: 0.196, 90: 0.200, 120: 0.200, 150: 0.218,
-               180: 0.194, 210: 0.204, 240: 0.190, 270: 0.197, 300: 0.208, 330: 0.192}
+SPEED_TABLE = {0: 0.196, 30: 0.184, 60: 0.196, 90: 0.195, 120: 0.199, 150: 0.211,
+               180: 0.193, 210: 0.193, 240: 0.186, 270: 0.191, 300: 0.206, 330: 0.190}
 
 
 def equivalent_heading(degrees):

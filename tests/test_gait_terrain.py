@@ -159,6 +159,10 @@ def test_watchdog_stops_the_robot_and_a_fresh_command_resumes(command):
     traj = simulate(ROBOT, commands, dt=DT, received=received)
     check_trajectory(ROBOT, traj, DT, FLAT_MARGIN)
     last = 140 * DT  # the last message before the gap
+    moved = np.flatnonzero(np.abs(np.diff(traj.body[:301], axis=0)).max(axis=1) > 0)
+    lifted = np.flatnonzero(~traj.contact[:301].all(axis=1))
+    print(f"command {command}: body still {(moved[-1] + 1) * DT - last:.2f} s and every foot "
+          f"down {max(0.0, (lifted[-1] + 1) * DT - last):.2f} s after the last message")
     # the last command goes on between messages and up to the timeout
     assert (np.abs(traj.velocity[1:166]).max(axis=1) > 0).sum() > 100
     still = round((last + STILL_WITHIN_S) / DT)
@@ -473,6 +477,7 @@ def check_stand(traj):
 def test_stand_up_from_folded_legs(seed):
     traj = stand_up(ROBOT, folded_angles(np.random.default_rng(seed)), dt=DT)
     check_stand(traj)
+    print(f"stand-up from folded legs (seed {seed}): {traj.t[-1]:.2f} s")
     assert traj.body[0, 2] == 0.0 and not traj.contact[0].any()
     # it ends where a planner starts: walking goes on from there
     start = Planner(ROBOT, DT).state
@@ -485,6 +490,7 @@ def test_stand_up_from_folded_legs(seed):
 def test_sit_down_is_stand_up_reversed():
     traj = sit_down(ROBOT, dt=DT)
     check_stand(traj)
+    print(f"sit-down: {traj.t[-1]:.2f} s")
     start = Planner(ROBOT, DT).state
     np.testing.assert_array_equal(traj.body[0], start.body)
     np.testing.assert_array_equal(traj.body[-1], 0.0)
