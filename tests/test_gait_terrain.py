@@ -338,7 +338,12 @@ def test_a_crawl_walks_every_way_from_a_stand(leg, heading):
     traj = simulate(robot, commands, dt=DT, disabled_legs=(leg,), min_margin=DISABLED_MARGIN)
     check_trajectory(robot, traj, DT, DISABLED_MARGIN)
     check_disabled_leg(robot, traj, leg)
-    assert np.hypot(*traj.body[-1, :2]) >= CRAWL_WALK_M
+    walked = traj.body[-1, :2]
+    # sideways drift off the commanded heading (not asserted: noted in the README)
+    drift = abs(walked[1] * math.cos(heading) - walked[0] * math.sin(heading))
+    print(f"leg {leg} disabled, heading {math.degrees(heading):.0f} deg: "
+          f"{np.hypot(*walked):.3f} m, drift {drift / np.hypot(*walked):.1%} of it")
+    assert np.hypot(*walked) >= CRAWL_WALK_M
 
 
 @settings(max_examples=40, deadline=None)
