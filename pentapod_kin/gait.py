@@ -1366,7 +1366,7 @@ class Planner:
         """World points on the ground straight below (or above) body-frame points."""
         r = np.array(_rotation(pose[3], pose[4], pose[5])).reshape(3, 3)
         world = pose[:3] + points_body @ r.T
-        world[..., 2] = self._height(world[..., 0], world[..., 1])
+        world[..., 2] = 0.0 if self._flat else self._height(world[..., 0], world[..., 1])
         return world
 
     def _ground_body(self, pose: np.ndarray, points_body: np.ndarray) -> np.ndarray:
