@@ -13,6 +13,7 @@ import json
 import math
 import sys
 from collections.abc import Callable, Sequence
+from typing import Any
 
 import numpy as np
 
@@ -23,6 +24,9 @@ from .teleop import add_teleop_parser
 __all__ = ["main"]
 
 EXIT_USAGE = 2
+
+#: Stability margin of a crawl on the legs left (the issue's, for disabled legs), metres.
+CRAWL_MARGIN = 0.005
 
 
 class CliError(Exception):
@@ -232,6 +236,21 @@ class _ProgressBar:
               end=end, file=sys.stderr, flush=True)
 
 
+def crawl_setup(robot: Robot, disabled_legs: Sequence[int]) -> tuple[Robot, dict[str, Any]]:
+    """Return the robot and planner options for ``--disabled-legs``.
+
+    With legs disabled, a robot with the default joint limits gets the wider
+    coxa range beside the gap (:meth:`Robot.for_disabled_legs`; custom limits
+    are kept), and the planner crawls at the issue's 5 mm margin.
+    """
+    disabled = tuple(disabled_legs)
+    if not disabled:
+        return robot, {}
+    if np.array_equal(robot.joint_limits, default_joint_limits(robot.mount_angles)):
+        robot = robot.for_disabled_legs(disabled)
+    return robot, {"disabled_legs": disabled, "min_margin": CRAWL_MARGIN}
+
+
 def cmd_simulate(args: argparse.Namespace, robot: Robot) -> None:
     """Walk at a constant command, print the figures, write an animation or summary."""
     from .gait import simulate
@@ -240,14 +259,9 @@ def cmd_simulate(args: argparse.Namespace, robot: Robot) -> None:
         raise CliError(f"--seconds and --dt must be positive, got {args.seconds} and {args.dt}")
     ticks = int(round(args.seconds / args.dt))
     commands = np.tile([args.vx, args.vy, args.wz], (ticks, 1))
-    disabled = tuple(args.disabled_legs)
     try:
-        if disabled and np.array_equal(robot.joint_limits,
-                                       default_joint_limits(robot.mount_angles)):
-            # default limits: the coxas beside the gap may turn into it
-            robot = robot.for_disabled_legs(disabled)
-        traj = simulate(robot, commands, dt=args.dt, terrain=args.terrain,
-                        disabled_legs=disabled, min_margin=0.005 if disabled else 0.01)
+        robot, options = crawl_setup(robot, args.disabled_legs)
+        traj = simulate(robot, commands, dt=args.dt, terrain=args.terrain, **options)
     except ValueError as exc:
         raise CliError(str(exc)) from None
     path = np.linalg.norm(np.diff(traj.body[:, :2], axis=0), axis=1).sum()

@@ -48,6 +48,7 @@ import hmac
 import json
 import math
 import secrets
+from collections.abc import Mapping
 from dataclasses import dataclass, field
 from importlib import resources
 from typing import Any
@@ -131,6 +132,9 @@ class TeleopServer:
     command_timeout : float, default 0.25
         Watchdog timeout of the default planner, seconds (a given
         ``planner`` keeps its own).
+    planner_options : mapping, optional
+        More keyword arguments of the default planner (e.g.
+        ``disabled_legs``, ``terrain``, ``min_margin``).
     max_watchers : int, default 4
         Clients allowed to watch beside the controlling one.
     state_hz : float, default 25
@@ -161,6 +165,7 @@ class TeleopServer:
         max_speed: float = 0.2,
         max_turn_rate: float = 1.0,
         command_timeout: float = 0.25,
+        planner_options: Mapping[str, Any] | None = None,
         max_watchers: int = 4,
         state_hz: float = 25.0,
         serial: Any = None,
@@ -177,8 +182,9 @@ class TeleopServer:
         if isinstance(max_watchers, bool) or not isinstance(max_watchers, int) or max_watchers < 0:
             raise ValueError(f"max_watchers must be a non-negative integer, got {max_watchers!r}")
         self._warm_up = planner is None
+        self._planner_options = {"command_timeout": command_timeout, **(planner_options or {})}
         if planner is None:
-            planner = Planner(robot, dt, command_timeout=command_timeout)
+            planner = Planner(robot, dt, **self._planner_options)
         self.controller = Controller(planner, max_speed=max_speed, max_turn_rate=max_turn_rate)
         self.dt = self.controller.dt
         self.host = host
@@ -219,7 +225,7 @@ class TeleopServer:
     async def start(self) -> str:
         """Bind, start the control loop and return :attr:`url`."""
         if self._warm_up:  # compile the planner's kernels now, not while a phone waits
-            spare = type(self.controller.planner)(self.robot, self.dt)
+            spare = type(self.controller.planner)(self.robot, self.dt, **self._planner_options)
             for _ in range(_WARM_UP_TICKS):
                 spare.step(_WARM_UP_COMMAND)
         self._runner = web.AppRunner(self.app, handle_signals=False, shutdown_timeout=1.0)
@@ -475,6 +481,8 @@ def add_teleop_parser(subparsers: Any, common: argparse.ArgumentParser) -> argpa
     p.add_argument("--dt", type=finite_float, default=0.02, help="control period, s")
     p.add_argument("--max-speed", type=finite_float, default=0.2, help="m/s")
     p.add_argument("--max-turn-rate", type=finite_float, default=1.0, help="rad/s")
+    p.add_argument("--disabled-legs", type=int, nargs="+", default=(), metavar="LEG",
+                   help="legs out of use: the others crawl (as for simulate)")
     p.add_argument("--max-watchers", type=_int_in(0, 1000), default=4,
                    help="clients that may watch beside the controlling one")
     p.add_argument("--serial", metavar="PORT",
@@ -496,7 +504,7 @@ async def _serve_forever(server: TeleopServer) -> None:
 
 def cmd_teleop(args: argparse.Namespace, robot: Robot) -> None:
     """Run ``pentapod-kin teleop`` until Ctrl-C."""
-    from .cli import CliError  # cli imports this module: import back at call time
+    from .cli import CliError, crawl_setup  # cli imports this module: import back at call time
 
     token = args.token
     if args.host not in LOOPBACK_HOSTS and not token:
@@ -509,9 +517,11 @@ def cmd_teleop(args: argparse.Namespace, robot: Robot) -> None:
                 raise CliError(f"--baud {args.baud} cannot carry a {frame_bits // 10}-byte "
                                f"pulse frame every {args.dt} s")
             port = open_serial(args.serial, args.baud, args.dt)
+        robot, options = crawl_setup(robot, args.disabled_legs)
         server = TeleopServer(robot, dt=args.dt, host=args.host, port=args.port, token=token,
                               max_speed=args.max_speed, max_turn_rate=args.max_turn_rate,
-                              max_watchers=args.max_watchers, serial=port)
+                              planner_options=options, max_watchers=args.max_watchers,
+                              serial=port)
         asyncio.run(_serve_forever(server))
     except KeyboardInterrupt:
         pass

@@ -104,6 +104,27 @@ async def test_controlling_client_walks_the_robot_and_losing_it_stops_it():
         assert server.latest.body[0] == x and server.latest.contact.all()
 
 
+@run
+async def test_the_phone_drives_a_crawl_on_the_legs_left():
+    crawler = ROBOT.for_disabled_legs((0,))
+    server = TeleopServer(crawler, port=0,
+                          planner_options={"disabled_legs": (0,), "min_margin": 0.005})
+    await server.start()
+    try:
+        async with aiohttp.ClientSession() as http:
+            ws = await http.ws_connect(ws_url(server))
+            await receive(ws, "hello")
+            await drive(ws, (0.1, 0.0, 0.0), 1.5)
+            state = await receive(ws, "state", lambda m: m["counts"]["accepted"] >= 25)
+            assert state["body"][0] > 0.02
+            await ws.close()
+    finally:
+        await server.close()
+    planner = server.controller.planner
+    assert planner.disabled_legs == (0,) and planner.min_margin == 0.005
+    assert not server.latest.contact[0]
+
+
 def record_ticks(controller):
     """Keep every state the server's control loop gets from ``controller``."""
     states = [controller.state]
@@ -256,6 +277,7 @@ def test_cli_parser_and_serial_rate_check():
     teleop.add_teleop_parser(parser.add_subparsers(dest="command"), common)
     args = parser.parse_args(["teleop", "--serial", "loop://", "--baud", "9600"])
     assert (args.host, args.port, args.dt, args.run) == ("127.0.0.1", 8765, 0.02, teleop.cmd_teleop)
+    assert parser.parse_args(["teleop", "--disabled-legs", "2"]).disabled_legs == [2]
     from pentapod_kin.cli import CliError
 
     with pytest.raises(CliError, match=r"--baud 9600 cannot carry a 37-byte pulse frame"):
