@@ -1084,8 +1084,8 @@ class Planner:
         right front of the motion, ``w0..w3``, step ``w0, w2, w1, w3``: a
         quadruped's lateral sequence (each hind foot steps up behind the fore
         foot on its side, which steps next). Turning, they step in order
-        round the body, in the direction of the turn. The most urgent leg (least stance
-        left) starts.
+        round the body, in the direction of the turn. The most urgent leg
+        (least stance left) starts.
         """
         working = np.flatnonzero(self._active)
         heading = np.arctan2(self._neutral[working, 1], self._neutral[working, 0])
