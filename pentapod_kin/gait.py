@@ -185,6 +185,21 @@ _FOOT_STEP_TOLERANCE = 0.002
 # --------------------------------------------------------------------------- kernels
 
 
+def _rotations(body: np.ndarray) -> np.ndarray:
+    """``Rz(yaw) @ Ry(pitch) @ Rx(roll)`` for body poses ``(..., 6)`` -> ``(..., 3, 3)``.
+
+    The NumPy twin of :func:`_rotation`, for whole trajectories.
+    """
+    roll, pitch, yaw = body[..., 3], body[..., 4], body[..., 5]
+    cr, sr, cp, sp, cy, sy = (np.cos(roll), np.sin(roll), np.cos(pitch), np.sin(pitch),
+                              np.cos(yaw), np.sin(yaw))
+    return np.stack([
+        np.stack([cy * cp, cy * sp * sr - sy * cr, cy * sp * cr + sy * sr], -1),
+        np.stack([sy * cp, sy * sp * sr + cy * cr, sy * sp * cr - cy * sr], -1),
+        np.stack([-sp, cp * sr, cp * cr], -1),
+    ], -2)
+
+
 @njit(inline="always", **JIT)
 def _rotation(roll, pitch, yaw):
     """Rows of ``Rz(yaw) @ Ry(pitch) @ Rx(roll)``."""
@@ -2025,7 +2040,7 @@ class _Recorder:
         body = np.array([r[0] for r in self.rows])
         angles = np.array([r[1] for r in self.rows])
         contact = np.array([r[2] for r in self.rows])
-        rot = np.array([np.array(_rotation(*b[3:])).reshape(3, 3) for b in body])
+        rot = _rotations(body)
         feet = body[:, None, :3] + np.einsum("tij,tlj->tli", rot, forward(self.robot, angles))
         rows = body.shape[0]
         margin = support_margin(feet, contact, body[:, :2])

@@ -12,6 +12,7 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
+from .gait import _rotations
 from .kinematics import in_workspace, inverse, leg_points
 from .robot import Robot
 
@@ -131,18 +132,6 @@ def plot_workspace(robot: Robot, resolution: float = 0.002, height: float | None
     side.legend(loc="upper right", fontsize=8)
     fig.tight_layout()
     return fig
-
-
-def _rotations(body: np.ndarray) -> np.ndarray:
-    """``Rz(yaw) @ Ry(pitch) @ Rx(roll)`` for body poses ``(..., 6)`` -> ``(..., 3, 3)``."""
-    roll, pitch, yaw = body[..., 3], body[..., 4], body[..., 5]
-    cr, sr, cp, sp, cy, sy = (np.cos(roll), np.sin(roll), np.cos(pitch), np.sin(pitch),
-                              np.cos(yaw), np.sin(yaw))
-    return np.stack([
-        np.stack([cy * cp, cy * sp * sr - sy * cr, cy * sp * cr + sy * sr], -1),
-        np.stack([sy * cp, sy * sp * sr + cy * cr, sy * sp * cr - cy * sr], -1),
-        np.stack([-sp, cp * sr, cp * cr], -1),
-    ], -2)
 
 
 def world_leg_points(robot: Robot, body: Any, angles: Any) -> np.ndarray:
