@@ -229,20 +229,22 @@ def nearest_inside(points, point, margin):
     return widest[0], False
 
 
-def body_rotation(roll, pitch, yaw):
-    """``Rz(yaw) @ Ry(pitch) @ Rx(roll)``."""
-    cr, sr, cp, sp, cy, sy = (math.cos(roll), math.sin(roll), math.cos(pitch),
-                              math.sin(pitch), math.cos(yaw), math.sin(yaw))
-    rz = np.array([[cy, -sy, 0], [sy, cy, 0], [0, 0, 1]])
-    ry = np.array([[cp, 0, sp], [0, 1, 0], [-sp, 0, cp]])
-    rx = np.array([[1, 0, 0], [0, cr, -sr], [0, sr, cr]])
-    return rz @ ry @ rx
+def rotation(body):
+    """Rz(yaw) Ry(pitch) Rx(roll) of each row of body (..., 6)."""
+    roll, pitch, yaw = body[..., 3], body[..., 4], body[..., 5]
+    cr, sr, cp, sp, cy, sy = (np.cos(roll), np.sin(roll), np.cos(pitch), np.sin(pitch),
+                              np.cos(yaw), np.sin(yaw))
+    return np.stack([
+        np.stack([cy * cp, cy * sp * sr - sy * cr, cy * sp * cr + sy * sr], -1),
+        np.stack([sy * cp, sy * sp * sr + cy * cr, sy * sp * cr - cy * sr], -1),
+        np.stack([-sp, cp * sr, cp * cr], -1),
+    ], -2)
 
 
 def first_lift_pose(robot, pose, feet, stance, leg, offsets, need, lift):
     """First body offset from which ``leg`` lifts with ``need`` of margin and every
     stance foot is in reach where it stands and ``lift`` above; -1 if none."""
-    r = body_rotation(*pose[3:])
+    r = rotation(np.asarray(pose, float))
     others = np.asarray(stance, bool).copy()
     others[leg] = False
     for k, (dx, dy) in enumerate(offsets):

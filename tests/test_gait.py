@@ -11,6 +11,7 @@ from hypothesis import strategies as st
 import pentapod_kin as pk
 from pentapod_kin.gait import GaitState, Planner, Trajectory, simulate, support_margin
 
+from .reference import rotation
 from .reference import support_margin as reference_margin
 
 #: Tolerances, named once.
@@ -30,18 +31,6 @@ MIN_MARGIN = 0.01  # the issue's static stability margin, metres
 TOP_SPEED = 0.18
 DT = 0.01
 ROBOT = pk.Robot()
-
-
-def rotation(body):
-    """Rz(yaw) Ry(pitch) Rx(roll) of each row of body (..., 6)."""
-    roll, pitch, yaw = body[..., 3], body[..., 4], body[..., 5]
-    cr, sr, cp, sp, cy, sy = (np.cos(roll), np.sin(roll), np.cos(pitch), np.sin(pitch),
-                              np.cos(yaw), np.sin(yaw))
-    return np.stack([
-        np.stack([cy * cp, cy * sp * sr - sy * cr, cy * sp * cr + sy * sr], -1),
-        np.stack([sy * cp, sy * sp * sr + cy * cr, sy * sp * cr - cy * sr], -1),
-        np.stack([-sp, cp * sr, cp * cr], -1),
-    ], -2)
 
 
 def check_trajectory(robot, traj, dt=DT, min_margin=MIN_MARGIN, ground=None,
