@@ -18,7 +18,7 @@ from typing import Any
 import numpy as np
 
 from .robot import _JOINTS as JOINT_NAMES
-from .robot import Robot, default_joint_limits
+from .robot import Robot
 from .teleop import add_teleop_parser
 
 __all__ = ["main"]
@@ -246,7 +246,7 @@ def crawl_setup(robot: Robot, disabled_legs: Sequence[int]) -> tuple[Robot, dict
     disabled = tuple(disabled_legs)
     if not disabled:
         return robot, {}
-    if np.array_equal(robot.joint_limits, default_joint_limits(robot.mount_angles)):
+    if robot.has_default_joint_limits:
         robot = robot.for_disabled_legs(disabled)
     return robot, {"disabled_legs": disabled, "min_margin": CRAWL_MARGIN}
 

@@ -448,6 +448,11 @@ class Robot:
         _check_fields(data)
         return cls(**dict(data))
 
+    @property
+    def has_default_joint_limits(self) -> bool:
+        """Whether ``joint_limits`` are :func:`default_joint_limits` of the mount angles."""
+        return bool(np.array_equal(self.joint_limits, default_joint_limits(self.mount_angles)))
+
     def for_disabled_legs(self, disabled_legs: Any) -> Robot:
         """Return this robot with its coxa limits re-derived for legs out of use.
 
@@ -482,7 +487,7 @@ class Robot:
         >>> [round(math.degrees(a), 1) for a in robot.joint_limits[1, 0]]
         [57.6, 154.8]
         """
-        if not np.array_equal(self.joint_limits, default_joint_limits(self.mount_angles)):
+        if not self.has_default_joint_limits:
             raise ValueError("for_disabled_legs re-derives default joint limits, but this "
                              "robot's are not the defaults; widen them with replace()")
         return self.replace(

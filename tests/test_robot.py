@@ -63,6 +63,8 @@ def test_coxas_beside_a_disabled_leg_share_the_gap_it_leaves(robot, disabled):
 
 def test_for_disabled_legs_refuses_custom_limits(robot):
     custom = robot.replace(joint_limits=[[1.2, 1.9], [1.6, 4.1], [0.5, 2.9]])
+    assert robot.has_default_joint_limits and not custom.has_default_joint_limits
+    assert not robot.for_disabled_legs((0,)).has_default_joint_limits
     with pytest.raises(ValueError, match="not the defaults"):
         custom.for_disabled_legs((0,))
     with pytest.raises(ValueError, match=r"disabled_legs must be distinct indices in \[0, 5\)"):
