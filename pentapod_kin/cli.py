@@ -17,8 +17,7 @@ from typing import Any
 
 import numpy as np
 
-from .robot import _JOINTS as JOINT_NAMES
-from .robot import Robot
+from .robot import JOINT_NAMES, Robot
 from .teleop import add_teleop_parser
 
 __all__ = ["main"]

@@ -25,7 +25,12 @@ from typing import Any
 
 import numpy as np
 
-__all__ = ["Robot", "default_joint_limits"]
+from ._core._params import pack_params
+
+__all__ = ["JOINT_NAMES", "Robot", "default_joint_limits"]
+
+#: Names of the three joints of a leg, in the order of the last axis of angles.
+JOINT_NAMES = ("theta", "phi", "alpha")
 
 #: Servo speed of a typical hobby servo: 0.15 s per 60 degrees, in rad/s.
 DEFAULT_SERVO_SPEED = (math.pi / 3.0) / 0.15
@@ -376,7 +381,9 @@ class Robot:
         set_(self, "mass", mass)
         set_(self, "stand_height", height)
         set_(self, "neutral_feet", _readonly(feet))
-        set_(self, "_params", _readonly(_pack_params(self)))
+        set_(self, "_params", _readonly(pack_params(
+            self.hip_positions, self.mount_angles, self.coxa, self.femur, self.tibia,
+            self.joint_limits)))
 
     def __setattr__(self, name: str, value: Any) -> None:
         raise AttributeError(f"Robot is frozen; cannot set {name!r} (use Robot.replace)")
@@ -537,27 +544,6 @@ _DERIVED_FROM = {
 }
 
 
-#: Columns of ``Robot._params``, one row per leg: the constants every kernel
-#: needs, packed so that a kernel call passes one array instead of a dozen.
-PARAM_HIP_X, PARAM_HIP_Y, PARAM_HIP_Z = 0, 1, 2
-PARAM_COS, PARAM_SIN = 3, 4
-PARAM_A, PARAM_B, PARAM_C = 5, 6, 7
-PARAM_LIMITS = 8  # 8..13: theta lo, hi, phi lo, hi, alpha lo, hi
-N_PARAMS = 14
-
-
-def _pack_params(robot: Robot) -> np.ndarray:
-    p = np.empty((robot.n_legs, N_PARAMS))
-    p[:, PARAM_HIP_X : PARAM_HIP_Z + 1] = robot.hip_positions
-    p[:, PARAM_COS] = np.cos(robot.mount_angles)
-    p[:, PARAM_SIN] = np.sin(robot.mount_angles)
-    p[:, PARAM_A] = robot.coxa
-    p[:, PARAM_B] = robot.femur
-    p[:, PARAM_C] = robot.tibia
-    p[:, PARAM_LIMITS:] = robot.joint_limits.reshape(robot.n_legs, 6)
-    return p
-
-
 def _neutral_reach_at(height, coxa, femur, tibia, limits):
     reach = np.arange(0.0, coxa + femur + tibia + 1e-3, 1e-3)
     ok = _planar_reachable(reach, height, coxa, femur, tibia, limits[:, 1], limits[:, 2])
@@ -577,7 +563,7 @@ def _check_limits(limits: np.ndarray) -> None:
         leg, joint = bad[0]
         raise ValueError(
             f"joint_limits must be ordered [low, high]; leg {leg} joint "
-            f"{_JOINTS[joint]} has {limits[leg, joint].tolist()}"
+            f"{JOINT_NAMES[joint]} has {limits[leg, joint].tolist()}"
         )
     wide = np.argwhere(high - low > math.pi + _SPAN_TOLERANCE)
     if wide.size:
@@ -585,11 +571,10 @@ def _check_limits(limits: np.ndarray) -> None:
         span = math.degrees(high[leg, joint] - low[leg, joint])
         raise ValueError(
             f"joint_limits span at most 180 degrees (one servo's travel); leg {leg} "
-            f"joint {_JOINTS[joint]} spans {span:.1f} degrees"
+            f"joint {JOINT_NAMES[joint]} spans {span:.1f} degrees"
         )
 
 
-_JOINTS = ("theta", "phi", "alpha")
 
 
 def _robot_from_dict(data: dict[str, Any]) -> Robot:

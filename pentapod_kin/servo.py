@@ -34,8 +34,7 @@ from typing import Any
 import numpy as np
 
 from ._arrays import as_leg_batch, check_robot
-from .robot import _JOINTS as JOINT_NAMES
-from .robot import Robot
+from .robot import JOINT_NAMES, Robot
 
 __all__ = [
     "FU3_ANGLE_TOLERANCE",

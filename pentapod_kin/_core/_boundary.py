@@ -11,9 +11,9 @@ import math
 
 from numba import njit
 
-from ..robot import PARAM_A, PARAM_B, PARAM_C, PARAM_HIP_X, PARAM_HIP_Y
 from ._config import JIT
 from ._leg import ik_constants, solve_leg
+from ._params import PARAM_A, PARAM_B, PARAM_C, PARAM_HIP_X, PARAM_HIP_Y
 
 
 @njit(**JIT)

@@ -1,6 +1,6 @@
 """Analytic leg Jacobian: d(foot in body frame) / d(theta, phi, alpha).
 
-``p`` is ``Robot._params``; the column indices come from :mod:`pentapod_kin.robot`.
+``p`` is ``Robot._params``; the column indices come from :mod:`pentapod_kin._core._params`.
 The foot of leg ``i`` is (the forward kinematics of DESIGN.md)::
 
     r = A - B cos(phi) + C cos(alpha - phi)       radial distance from the hip
@@ -15,8 +15,8 @@ import math
 
 from numba import njit
 
-from ..robot import PARAM_A, PARAM_B, PARAM_C, PARAM_COS, PARAM_SIN
 from ._config import JIT
+from ._params import PARAM_A, PARAM_B, PARAM_C, PARAM_COS, PARAM_SIN
 
 
 @njit(**JIT)

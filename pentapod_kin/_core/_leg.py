@@ -1,6 +1,6 @@
 """Scalar leg equations shared by the kernels (inlined into each caller).
 
-``p`` is ``Robot._params``; the column indices come from :mod:`pentapod_kin.robot`.
+``p`` is ``Robot._params``; the column indices come from :mod:`pentapod_kin._core._params`.
 The inverse solve takes the tuple of :func:`ik_constants` instead, so a loop
 over many feet of one leg keeps every constant in a register.
 """
@@ -9,7 +9,8 @@ import math
 
 from numba import njit
 
-from ..robot import (
+from ._config import ACOS_CLAMP, JIT
+from ._params import (
     PARAM_A,
     PARAM_B,
     PARAM_C,
@@ -20,7 +21,6 @@ from ..robot import (
     PARAM_LIMITS,
     PARAM_SIN,
 )
-from ._config import ACOS_CLAMP, JIT
 from ._vmath import atan2
 
 _PI_4 = 0.25 * math.pi
