@@ -14,20 +14,12 @@ from typing import Any
 
 import numpy as np
 
-__all__ = ["Terrain", "flat", "incline", "heightfield", "random_blocks"]
+from ._scalars import real
+
+__all__ = ["Terrain", "flat", "heightfield", "incline", "is_flat", "random_blocks"]
 
 #: The type of a terrain: ``height(x, y) -> z``, vectorised.
 Terrain = Callable[[Any, Any], np.ndarray]
-
-
-def _finite(value: Any, name: str) -> float:
-    try:
-        v = float(value)
-    except (TypeError, ValueError):
-        raise ValueError(f"{name} must be a real number, got {value!r}") from None
-    if not math.isfinite(v):
-        raise ValueError(f"{name} must be finite, got {value!r}")
-    return v
 
 
 class _Flat:
@@ -87,7 +79,22 @@ def flat(height: float = 0.0) -> Terrain:
     -------
     terrain : callable ``height(x, y) -> z``
     """
-    return _Flat(_finite(height, "height"))
+    return _Flat(real(height, "height"))
+
+
+def is_flat(terrain: Any, height: float | None = 0.0) -> bool:
+    """Whether ``terrain`` is :func:`flat` ground (at ``height``, or any with None).
+
+    The gait planner takes a short path on flat ground at ``z = 0``; a user's
+    own callable is never taken to be flat, even if it returns a constant.
+
+    Examples
+    --------
+    >>> from pentapod_kin import terrain
+    >>> terrain.is_flat(terrain.flat()), terrain.is_flat(terrain.flat(0.1))
+    (True, False)
+    """
+    return isinstance(terrain, _Flat) and (height is None or terrain.height == height)
 
 
 def incline(grade: float, direction: float = 0.0, height: float = 0.0) -> Terrain:
@@ -106,8 +113,8 @@ def incline(grade: float, direction: float = 0.0, height: float = 0.0) -> Terrai
     -------
     terrain : callable ``height(x, y) -> z``
     """
-    return _Incline(_finite(grade, "grade"), _finite(direction, "direction"),
-                    _finite(height, "height"))
+    return _Incline(real(grade, "grade"), real(direction, "direction"),
+                    real(height, "height"))
 
 
 def heightfield(heights: Any, cell: float, origin: Any = (0.0, 0.0)) -> Terrain:
@@ -137,11 +144,11 @@ def heightfield(heights: Any, cell: float, origin: Any = (0.0, 0.0)) -> Terrain:
         raise ValueError(f"heights must be a non-empty 2-D array, got shape {h.shape}")
     if not np.isfinite(h).all():
         raise ValueError("heights must be finite")
-    side = _finite(cell, "cell")
+    side = real(cell, "cell")
     if side <= 0:
         raise ValueError(f"cell must be positive, got {cell!r}")
     try:
-        ox, oy = (_finite(v, "origin") for v in origin)
+        ox, oy = (real(v, "origin") for v in origin)
     except TypeError:
         raise ValueError(f"origin must be a pair (x, y), got {origin!r}") from None
     h.flags.writeable = False

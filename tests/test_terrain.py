@@ -46,7 +46,7 @@ def test_random_blocks_are_bounded_and_reproducible():
         (lambda: terrain.heightfield([[0, np.nan]], 0.1), "finite"),
         (lambda: terrain.heightfield([[0.0]], -0.1), "cell must be positive, got -0.1"),
         (lambda: terrain.heightfield([[0.0]], 0.1, origin=3), r"origin must be a pair"),
-        (lambda: terrain.incline(np.inf), "grade must be finite"),
+        (lambda: terrain.incline(np.inf), "grade must be a finite number, got inf"),
         (lambda: terrain.flat("x"), "height must be a real number, got 'x'"),
     ],
 )
