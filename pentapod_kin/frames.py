@@ -18,9 +18,10 @@ from typing import Any
 
 import numpy as np
 
-from ._core._frames import rotations_kernel
+from ._core._frames import rotation_rows, rotations_kernel
 
-__all__ = ["body_to_world", "rotation", "world_to_body"]
+__all__ = ["body_to_world", "pose_rotation", "pose_to_body", "pose_to_world", "rotation",
+           "world_to_body"]
 
 
 def _poses(body: Any) -> np.ndarray:
@@ -94,9 +95,9 @@ def body_to_world(body: Any, points: Any) -> np.ndarray:
     """
     b = _poses(body)
     p = _points(points)
+    if b.ndim == 1:
+        return pose_to_world(b, p)
     r = rotation(b)
-    if b.ndim == 1:  # one pose: the planner's hot path, as its kernels compute it
-        return b[:3] + p @ r.T
     return b[..., None, :3] + np.einsum("...ij,...kj->...ki", r, p)
 
 
@@ -122,7 +123,26 @@ def world_to_body(body: Any, points: Any) -> np.ndarray:
     """
     b = _poses(body)
     p = _points(points)
-    r = rotation(b)
     if b.ndim == 1:
-        return (p - b[:3]) @ r
+        return pose_to_body(b, p)
+    r = rotation(b)
     return np.einsum("...kj,...ji->...ki", p - b[..., None, :3], r)
+
+
+# Unchecked single-pose versions for the package's hot paths (the gait's
+# Python glue, once or twice a tick): ``pose`` a float64 (6,) array.
+
+
+def pose_rotation(pose: np.ndarray) -> np.ndarray:
+    """Rotation matrix (3, 3) of one float64 pose (6,), unchecked."""
+    return np.array(rotation_rows(pose[3], pose[4], pose[5])).reshape(3, 3)
+
+
+def pose_to_world(pose: np.ndarray, points_body: np.ndarray) -> np.ndarray:
+    """World coordinates of body-frame points ``(..., 3)`` for one pose, unchecked."""
+    return pose[:3] + points_body @ pose_rotation(pose).T
+
+
+def pose_to_body(pose: np.ndarray, points_world: np.ndarray) -> np.ndarray:
+    """Body-frame coordinates of world points ``(..., 3)`` for one pose, unchecked."""
+    return (points_world - pose[:3]) @ pose_rotation(pose)

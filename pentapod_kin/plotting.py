@@ -12,7 +12,8 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from .gait import _rotations
+from .frames import rotation
+from .gait import convex_hull
 from .kinematics import in_workspace, inverse, leg_points
 from .robot import Robot
 
@@ -151,31 +152,15 @@ def world_leg_points(robot: Robot, body: Any, angles: Any) -> np.ndarray:
         World positions, metres.
     """
     b = np.asarray(body, dtype=float)
-    rot = _rotations(b)
+    rot = rotation(b)
     pts = leg_points(robot, angles)
     return np.einsum("...ij,...nkj->...nki", rot, pts) + b[..., None, None, :3]
 
 
 def _stance_hull(xy: np.ndarray) -> np.ndarray:
-    """Convex hull of a few points (monotone chain), closed, for drawing."""
-    pts = sorted(map(tuple, xy))
-    if len(pts) < 3:
-        return np.array(pts + pts[:1])
-
-    def half(points):
-        chain: list[tuple[float, float]] = []
-        for p in points:
-            while len(chain) >= 2 and (
-                (chain[-1][0] - chain[-2][0]) * (p[1] - chain[-2][1])
-                - (chain[-1][1] - chain[-2][1]) * (p[0] - chain[-2][0])
-            ) <= 0:
-                chain.pop()
-            chain.append(p)
-        return chain
-
-    lower, upper = half(pts), half(pts[::-1])
-    hull = lower[:-1] + upper[:-1]
-    return np.array(hull + hull[:1])
+    """Convex hull of a few points, closed (first corner repeated), for drawing."""
+    hull = convex_hull(xy)
+    return np.concatenate([hull, hull[:1]])
 
 
 def plot_gait(robot: Robot, traj: Trajectory, segments: Any = None) -> Figure:
@@ -273,7 +258,7 @@ def animate_walk(
     stride = max(1, int(round(1.0 / (fps * dt))))
     rows = np.arange(0, traj.t.size, stride)
     world = world_leg_points(robot, traj.body[rows], traj.angles[rows]) * _MM
-    rot = _rotations(traj.body[rows])
+    rot = rotation(traj.body[rows])
     ring = np.linspace(0, 2 * np.pi, 41)
     disc = np.stack([robot.body_radius * np.cos(ring), robot.body_radius * np.sin(ring),
                      0 * ring], -1)

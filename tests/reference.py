@@ -259,3 +259,93 @@ def first_lift_pose(robot, pose, feet, stance, leg, offsets, need, lift):
         if reachable:
             return k
     return -1
+
+
+def _smoothstep_profile(u, rise):
+    """Horizontal progress (quintic ease) and height fraction (cubic) at swing phase u."""
+    s = min(max((u - rise) / (1.0 - 2.0 * rise), 0.0), 1.0)
+    r = min(min(u, 1.0 - u) / rise, 1.0)
+    return 10 * s**3 - 15 * s**4 + 6 * s**5, 3 * r**2 - 2 * r**3
+
+
+def swing_point(u0, u1, foot, target, z0, lift, rise):
+    """Swing foot at phase u1 from ``foot`` at u0: the fraction of the way left to the
+    target that the ease covers, the height line plus lift, the offset at u0 fading out."""
+    (x, y, z), (tx, ty, tz) = foot, target
+    s0, h0 = _smoothstep_profile(u0, rise)
+    s1, h1 = _smoothstep_profile(u1, rise)
+    f = (s1 - s0) / (1.0 - s0) if s0 < 1.0 else 1.0
+    path0 = z0 + (tz - z0) * s0 + lift * h0
+    fade = (1.0 - u1) / (1.0 - u0) if u0 < 1.0 else 0.0
+    z1 = z0 + (tz - z0) * s1 + lift * h1 + (z - path0) * fade
+    if s0 >= 1.0 and u1 < 1.0:
+        z1 = max(z1, tz)
+    return x + (tx - x) * f, y + (ty - y) * f, z1
+
+
+def swing_time(robot, leg, foot, target, lift, servo_speed, min_time, samples, rise):
+    """Sum over the path samples of the largest joint change, over the servo speed
+    (at least min_time); -1 if a sample is out of reach."""
+    foot, target = np.asarray(foot, float), np.asarray(target, float)
+    previous, total = None, 0.0
+    for i in range(samples + 1):
+        s, h = _smoothstep_profile(i / samples, rise)
+        point = foot + (target - foot) * s + [0.0, 0.0, lift * h]
+        q = ik_leg(robot, leg, point)
+        if q is None or not within_limits(robot, leg, q):
+            return -1.0
+        if previous is not None:
+            total += max(abs(a - b) for a, b in zip(q, previous, strict=True))
+        previous = q
+    return max(total / servo_speed, min_time)
+
+
+def _integrate(pose, twist, duration):
+    """Body pose after ``duration`` at a constant body-frame twist (an exact arc)."""
+    vx, vy, wz = twist
+    yaw = pose[5]
+    if abs(wz * duration) > 1e-9:
+        dx = (math.sin(yaw + wz * duration) - math.sin(yaw)) / wz
+        dy = (math.cos(yaw) - math.cos(yaw + wz * duration)) / wz
+        moved = (vx * dx - vy * dy, vx * dy + vy * dx)
+    else:
+        moved = (duration * (vx * math.cos(yaw) - vy * math.sin(yaw)),
+                 duration * (vx * math.sin(yaw) + vy * math.cos(yaw)))
+    out = np.array(pose, float)
+    out[:2] += moved
+    out[5] += wz * duration
+    return out
+
+
+def body_scale(robot, pose, twist, dt, feet, stance, prev, max_step, min_margin, lift,
+               bisections):
+    """Largest scale of ``twist`` (bisection, as the planner's) keeping every stance foot
+    in limits, within max_step of ``prev``, liftable (if it was) and the margin; no swings
+    held or legs due."""
+    feet = np.asarray(feet, float)
+
+    def reachable(i, body_pose, dz=0.0):
+        q = ik_leg(robot, i, (feet[i] + [0.0, 0.0, dz] - body_pose[:3]) @ rotation(body_pose))
+        return q if q is not None and within_limits(robot, i, q) else None
+
+    liftable = [bool(stance[i]) and reachable(i, pose, lift) is not None
+                for i in range(len(feet))]
+    floor = min(min_margin, support_margin(feet[stance, :2], pose[:2]))
+
+    def fits(scale):
+        new = _integrate(pose, np.asarray(twist) * scale, dt)
+        for i in np.flatnonzero(stance):
+            q = reachable(i, new)
+            if q is None or max(abs(a - b) for a, b in zip(q, prev[i], strict=True)) > max_step:
+                return False
+            if liftable[i] and reachable(i, new, lift) is None:
+                return False
+        return support_margin(feet[stance, :2], new[:2]) >= floor
+
+    if fits(1.0):
+        return 1.0
+    low, high = 0.0, 1.0
+    for _ in range(bisections):
+        mid = 0.5 * (low + high)
+        low, high = (mid, high) if fits(mid) else (low, mid)
+    return low

@@ -11,15 +11,14 @@ from hypothesis import strategies as st
 import pentapod_kin as pk
 from pentapod_kin import terrain
 from pentapod_kin.gait import (
-    _ESCAPE_OFFSETS,
     Planner,
     Trajectory,
-    _first_lift_pose,
-    _nearest_inside,
     simulate,
     sit_down,
     stand_up,
 )
+from pentapod_kin.gait.crawl import first_lift_pose, offset_grid
+from pentapod_kin.gait.stability import nearest_inside
 
 from . import reference
 from .test_gait import check_trajectory
@@ -370,7 +369,7 @@ def test_the_sway_target_is_the_nearest_point_far_enough_inside(values, margin):
     point = np.array(values[-2:])
     (ax, ay), (bx, by) = points[1] - points[0], points[2] - points[0]
     assume(abs(ax * by - ay * bx) / 2 > 1e-4)  # not a sliver
-    x, y, found = _nearest_inside(points, point[0], point[1], margin)
+    x, y, found = nearest_inside(points, point[0], point[1], margin)
     got = np.array([x, y])
     want, want_found = reference.nearest_inside(points, point, margin)
     assert found == want_found
@@ -393,7 +392,7 @@ def test_the_sway_target_is_the_nearest_point_far_enough_inside(values, margin):
 def test_the_escape_search_matches_the_reference():
     robot = ROBOT.for_disabled_legs((2,))
     planner = Planner(robot, DT, disabled_legs=(2,), min_margin=DISABLED_MARGIN)
-    offsets = _ESCAPE_OFFSETS[::7]
+    offsets = offset_grid(0.06, 0.004)[::7]
     found = 0
     for tick in range(240):
         planner.step((0.1, 0.03, 0.2))
@@ -403,7 +402,7 @@ def test_the_escape_search_matches_the_reference():
         for leg in (0, 1, 3, 4):
             args = (state.body, state.feet, state.contact, leg, offsets, 0.011,
                     planner.lift_height)
-            got = _first_lift_pose(robot._params, *args)
+            got = first_lift_pose(robot._params, *args)
             assert got == reference.first_lift_pose(robot, *args)
             found += got >= 0
     assert found > 0

@@ -1,0 +1,423 @@
+"""The planner: one tick of the walk, orchestrated.
+
+Per tick (:meth:`Planner.step`), data flows one way:
+
+1. the command watchdog picks the command to follow (a fresh one, the last
+   one until it times out, or a stop);
+2. measured contacts (if given) touch down feet that feel the ground;
+3. a changed command re-plans the footholds of young swings;
+4. the stepping strategy (:mod:`~pentapod_kin.gait.stepping`,
+   :mod:`~pentapod_kin.gait.crawl`) lifts the legs due, and gives the body
+   twist to ask for;
+5. on uneven ground the body's height and attitude settle towards the plane
+   of the feet (:mod:`~pentapod_kin.gait.ground`);
+6. the body kernel (:mod:`~pentapod_kin.gait.body_motion`) moves the body as
+   far along that twist as every limit allows;
+7. the swing kernel (:mod:`~pentapod_kin.gait.swing`) advances every foot in
+   the air as far as its servos allow;
+8. the stability margin is taken (:mod:`~pentapod_kin.gait.stability`).
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Any
+
+import numpy as np
+
+from .._arrays import check_robot
+from .._scalars import positive
+from ..frames import pose_rotation
+from ..robot import Robot, _leg_indices
+from ..terrain import Terrain
+from .body_motion import body_kernel
+from .crawl import Crawl
+from .footholds import Footholds
+from .ground import Ground
+from .params import GaitParams
+from .stability import landed_feet, margin
+from .state import GaitState
+from .stepping import FreeGait, Stepping
+from .swing import (
+    held,
+    hold_in_world,
+    probe_down,
+    sense_touchdown,
+    solve_one,
+    swing_kernel,
+)
+from .walk import Walk
+
+__all__ = ["Planner"]
+
+#: Rounding allowance on times summed tick by tick, seconds.
+_TIME_TOL = 1e-9
+
+#: The keyword options of :class:`Planner` (each a field of :class:`GaitParams`).
+OPTIONS = ("min_margin", "lift_height", "foothold_margin", "lookahead", "min_swing_time",
+           "attitude", "command_timeout", "touchdown_speed")
+
+#: A start pose within this of the standing pose (m, rad) needs no settling.
+_SETTLED = 1e-9
+
+
+def as_command(command: Any) -> np.ndarray:
+    """``command`` as a finite float64 ``(3,)`` array, else ValueError naming it."""
+    try:
+        c = np.asarray(command, dtype=np.float64)
+    except (TypeError, ValueError) as exc:
+        raise ValueError(f"command must be (vx, vy, wz) real numbers, got {command!r:.80}") from exc
+    if c.shape != (3,):
+        raise ValueError(f"command must have shape (3,) = (vx, vy, wz), got shape {c.shape}")
+    if not np.isfinite(c).all():
+        raise ValueError(f"command must be finite, got {c.tolist()}")
+    return c
+
+
+def _as_pose(value: Any, name: str) -> np.ndarray:
+    try:
+        pose = np.array(value, dtype=np.float64)
+    except (TypeError, ValueError) as exc:
+        raise ValueError(f"{name} must be (x, y, z, roll, pitch, yaw) real numbers, got "
+                         f"{value!r:.80}") from exc
+    if pose.shape != (6,) or not np.isfinite(pose).all():
+        raise ValueError(f"{name} must be 6 finite numbers (x, y, z, roll, pitch, yaw), got "
+                         f"{value!r:.80}")
+    return pose
+
+
+def _as_params(robot: Robot, params: Any, disabled: tuple[int, ...],
+               options: dict[str, Any]) -> GaitParams:
+    if params is None:
+        params = GaitParams.crawl() if disabled else GaitParams()
+    elif not isinstance(params, GaitParams):
+        raise TypeError(f"params must be a GaitParams, got {type(params).__name__}")
+    given = {name: value for name, value in options.items() if value is not None}
+    return params.replace(**given).for_robot(robot) if given else params.for_robot(robot)
+
+
+class Planner:
+    """Streaming holonomic free-gait planner: one :meth:`step` per control tick.
+
+    By default the robot starts standing at the world origin (yaw 0, body at
+    ``robot.stand_height`` above the ground) with every foot at its neutral
+    point; ``start_pose`` starts it anywhere.
+
+    Parameters
+    ----------
+    robot : Robot
+    dt : float
+        Control period, seconds.
+    params : GaitParams, optional
+        Every tunable of the gait (see :class:`GaitParams`); by default
+        ``GaitParams()``, or ``GaitParams.crawl()`` with ``disabled_legs``.
+    min_margin, lift_height, foothold_margin, lookahead, min_swing_time, attitude, \
+command_timeout, touchdown_speed : optional
+        The :class:`GaitParams` fields of those names, overriding ``params``.
+    terrain : callable, optional
+        Ground height ``height(x, y) -> z`` in the world frame, vectorised (see
+        :mod:`pentapod_kin.terrain`); flat ground at ``z = 0`` by default. Feet
+        are put down on it, swings clear it, and the body keeps
+        ``robot.stand_height`` above the plane fitted to the footholds.
+    disabled_legs : sequence of int, default ()
+        Legs that do not work: each is held tucked up, clear of the ground,
+        from the start (never in contact, its joints still), and the others
+        crawl without it (:mod:`pentapod_kin.gait.crawl`). The crawl needs the
+        coxas beside a gap to turn into it: give the robot from
+        :meth:`Robot.for_disabled_legs
+        <pentapod_kin.robot.Robot.for_disabled_legs>` (on the default limits
+        it keeps every limit but hardly moves).
+    start_pose : array-like, shape (6,), optional
+        Where the body starts, ``(x, y, z, roll, pitch, yaw)`` in the world
+        frame as :attr:`GaitState.body` reports it. A pose off the standing
+        height or attitude settles towards the standing pose over the feet
+        in the first ticks, at the settling speeds of :class:`GaitParams`
+        and within the servo speed, before the body moves off.
+    start_feet : array-like, shape (n_legs, 3), optional
+        Where the feet start (world frame, all on the ground); by default
+        the neutral feet put on the ground straight under ``start_pose``.
+
+    Raises
+    ------
+    TypeError
+        If ``robot`` is not a Robot, ``params`` not a GaitParams or
+        ``terrain`` not callable.
+    ValueError
+        If an option is out of range, ``terrain`` does not give finite
+        heights of the shape asked, a start foot is out of reach, or
+        ``disabled_legs`` are not distinct leg indices or leave no statically
+        stable gait (fewer than four working legs, say).
+
+    Examples
+    --------
+    >>> import pentapod_kin as pk
+    >>> from pentapod_kin.gait import Planner
+    >>> planner = Planner(pk.Robot(), dt=0.01)
+    >>> state = planner.step((0.1, 0.0, 0.0))
+    >>> state.feet.shape, state.contact.shape
+    ((5, 3), (5,))
+    """
+
+    def __init__(self, robot: Robot, dt: float, *, params: GaitParams | None = None,
+                 min_margin: float | None = None, lift_height: float | None = None,
+                 foothold_margin: float | None = None, lookahead: float | None = None,
+                 min_swing_time: float | None = None, attitude: str | None = None,
+                 command_timeout: float | None = None, touchdown_speed: float | None = None,
+                 terrain: Terrain | None = None, disabled_legs: Any = (),
+                 start_pose: Any = None, start_feet: Any = None) -> None:
+        robot = check_robot(robot)
+        self._robot = robot
+        self._dt = positive(dt, "dt")
+        self._disabled = _leg_indices(disabled_legs, robot.n_legs)
+        options = dict(min_margin=min_margin, lift_height=lift_height,
+                       foothold_margin=foothold_margin, lookahead=lookahead,
+                       min_swing_time=min_swing_time, attitude=attitude,
+                       command_timeout=command_timeout, touchdown_speed=touchdown_speed)
+        self._params = p = _as_params(robot, params, self._disabled, options)
+        self._ground = Ground(terrain, p)
+        self._footholds = Footholds(robot, p, self._ground)
+        self._stepping: Stepping = (Crawl(robot, p, self._footholds, self._disabled, self._dt)
+                                    if self._disabled else FreeGait(robot, p, self._footholds))
+        self._max_step = robot.servo_speed * self._dt
+        self._du_max = min(1.0, self._dt / p.min_swing_time)
+        self.t = 0.0
+        active = np.ones(robot.n_legs, dtype=np.bool_)
+        active[list(self._disabled)] = False
+        pose = np.array([0.0, 0.0, robot.stand_height, 0.0, 0.0, 0.0])
+        self._walk = w = Walk(pose, robot.neutral_feet + [0.0, 0.0, robot.stand_height],
+                              robot.neutral_feet.copy(), active)
+        # every foot down while the robot is placed (disabled legs leave after)
+        w.contact[:] = True
+        self._stepping.prepare(w)
+        self._settling = self._place(start_pose, start_feet)
+        self._stepping.start(w)
+        self._footholds.find_support_points(w.neutral)
+        self._stand_on_working_legs()
+        self._received = np.zeros(3)
+        self._received_t: float | None = None
+        self._was_contact = w.contact.copy()
+        self._next_pose = np.empty(6)
+        self._next_angles = np.empty((robot.n_legs, 3))
+
+    # ---------------------------------------------------------------- set-up
+
+    def _place(self, start_pose: Any, start_feet: Any) -> bool:
+        """Put the body and feet where the robot starts; True if the body must settle."""
+        w, ground = self._walk, self._ground
+        if start_pose is None:
+            w.feet = w.neutral + [0.0, 0.0, self._robot.stand_height]
+            if not ground.flat:
+                # stand on the terrain: feet on the ground below their neutral
+                # points, the body at its standing pose over them
+                for _ in range(2):
+                    w.feet = ground.world(w.pose, w.neutral)
+                    w.pose[2:5] = self._stance_pose()
+                w.feet = ground.world(w.pose, w.neutral)
+            return not ground.flat
+        w.pose = _as_pose(start_pose, "start_pose")
+        if start_feet is None:
+            w.feet = ground.world(w.pose, w.neutral)
+        else:
+            feet = np.array(start_feet, dtype=np.float64)
+            if feet.shape != (self._robot.n_legs, 3) or not np.isfinite(feet).all():
+                raise ValueError(f"start_feet must be finite of shape ({self._robot.n_legs}, "
+                                 f"3), got {start_feet!r:.80}")
+            w.feet = feet
+        error = self._stance_pose() - w.pose[2:5]
+        return not ground.flat or bool(np.abs(error).max() > _SETTLED)
+
+    def _stand_on_working_legs(self) -> None:
+        """Solve the start pose; disabled legs tucked up and carried by the body."""
+        w, robot = self._walk, self._robot
+        feet_body = w.feet_body()
+        if isinstance(self._stepping, Crawl):
+            tucked = self._stepping.tucked_feet(w.neutral)
+            feet_body[~w.active] = tucked[~w.active]
+        w.contact &= w.active
+        w.feet[~w.active] = w.pose[:3] + feet_body[~w.active] @ pose_rotation(w.pose).T
+        w.angles = np.empty_like(feet_body)
+        for leg in range(robot.n_legs):
+            theta, phi, alpha, ok = solve_one(*feet_body[leg], robot._params, leg)
+            if not ok:
+                raise ValueError(f"foot of leg {leg} at {feet_body[leg].tolist()} (body frame) "
+                                 "is outside its workspace")
+            w.angles[leg] = theta, phi, alpha
+        w.target_body = feet_body.copy()
+        w.swing_body = feet_body.copy()
+        w.swing_lift[:] = self._params.lift_height
+        w.target_world = w.feet.copy()
+        w.margin = float(margin(w.feet, w.contact, w.pose[0], w.pose[1]))
+
+    # ---------------------------------------------------------------- read-only options
+
+    @property
+    def robot(self) -> Robot:
+        """The robot planned for."""
+        return self._robot
+
+    @property
+    def dt(self) -> float:
+        """Control period, seconds (fixed at construction)."""
+        return self._dt
+
+    @property
+    def params(self) -> GaitParams:
+        """The gait's tunables, resolved for the robot (every field set)."""
+        return self._params
+
+    @property
+    def terrain(self) -> Terrain:
+        """The ground height ``height(x, y)`` walked on."""
+        return self._ground.terrain
+
+    @property
+    def disabled_legs(self) -> tuple[int, ...]:
+        """Legs held tucked up (the others crawl)."""
+        return self._disabled
+
+    @property
+    def min_margin(self) -> float:
+        """``params.min_margin``, metres."""
+        return float(self._params.min_margin)  # type: ignore[arg-type]  # resolved: never None
+
+    @property
+    def lift_height(self) -> float:
+        """``params.lift_height``, metres."""
+        return float(self._params.lift_height)  # type: ignore[arg-type]  # resolved: never None
+
+    @property
+    def command_timeout(self) -> float:
+        """``params.command_timeout``, seconds."""
+        return self._params.command_timeout
+
+    # ---------------------------------------------------------------- streaming
+
+    def step(self, command: Any, contacts: Any = None) -> GaitState:
+        """Advance one tick of ``dt`` under ``command``.
+
+        Parameters
+        ----------
+        command : array-like, shape (3,), or None
+            ``(vx, vy, wz)`` in the body frame: m/s, m/s, rad/s, ``wz > 0``
+            counter-clockwise. None: no fresh command this tick (a lost
+            message); the last one goes on until ``command_timeout`` after it
+            arrived, then the robot stops with every foot down.
+        contacts : array-like of bool, shape (n_legs,), optional
+            Measured foot contacts (foot switches). A swing foot being lowered
+            that reads True touches down where it is; feet are lowered at
+            most at ``touchdown_speed``, and one that reaches its foothold
+            reading False goes on down at that speed until it reads True (or
+            can reach no lower). Readings of stance feet are
+            not used. Without ``contacts``, a foot touches down at its foothold.
+
+        Returns
+        -------
+        GaitState
+            The state at the end of the tick.
+
+        Raises
+        ------
+        ValueError
+            If ``command`` is not None or three finite numbers, or ``contacts``
+            is not a bool ``(n_legs,)`` array; the state is unchanged.
+        """
+        c = None if command is None else as_command(command)
+        sensed = None if contacts is None else self._as_contacts(contacts)
+        self.advance(c, sensed)
+        return self.state
+
+    def _as_contacts(self, contacts: Any) -> np.ndarray:
+        c = np.asarray(contacts)
+        if c.dtype != np.bool_ or c.shape != (self._robot.n_legs,):
+            raise ValueError(f"contacts must be bool of shape ({self._robot.n_legs},), got "
+                             f"{c.dtype} of shape {c.shape}")
+        return c
+
+    def _watchdog(self, command: np.ndarray | None) -> np.ndarray:
+        """Return the command to follow: a fresh one, else the last until it times out."""
+        if command is not None:
+            self._received, self._received_t = command, self.t
+            return command
+        if self._received_t is not None and (
+                self.t - self._received_t < self._params.command_timeout - _TIME_TOL):
+            return self._received
+        return np.zeros(3)
+
+    @property
+    def state(self) -> GaitState:
+        """The current state (copies of the planner's arrays)."""
+        w = self._walk
+        return GaitState(t=self.t, body=w.pose.copy(), feet=w.feet.copy(),
+                         contact=w.contact.copy(), angles=w.angles.copy(), margin=w.margin,
+                         velocity=w.velocity.copy(), phase=w.phase.copy())
+
+    # ---------------------------------------------------------------- one tick
+
+    def advance(self, command: np.ndarray | None, sensed: np.ndarray | None = None) -> None:
+        """One tick on checked input (``command`` (3,) float64 or None); see :meth:`step`."""
+        w, p, rise = self._walk, self._params, self._params.rise_fraction
+        command = self._watchdog(command)
+        if sensed is not None:
+            sense_touchdown(w, sensed, rise)
+        if not np.array_equal(command, w.command):
+            w.command = command
+            self._replan_swings()
+        self._stepping.plan_lifts(w, command)
+        twist = self._stepping.twist(w, command)
+        # on uneven ground, or feeling for it, or from an unsettled start,
+        # the body settles over the feet
+        if self._settling or sensed is not None:
+            self._settle_body()
+        # low swing feet are held over the ground: no scuff at lift-off or touchdown
+        held_feet, held_world = held(w, rise)
+        w.scale = body_kernel(
+            self._robot._params, w.pose, twist, w.settle, self._dt, w.feet, w.contact,
+            w.angles, self._max_step, p.min_margin, p.min_margin + p.lift_margin_buffer,
+            p.lift_height, w.target_body, self._stepping.due, held_feet, held_world, w.active,
+            p.bisections, self._next_pose, self._next_angles,
+        )
+        w.pose, self._next_pose = self._next_pose, w.pose
+        w.velocity = w.scale * twist
+        if not w.all_down():
+            hold_in_world(w, self._ground, rise)
+        if sensed is not None:
+            self._was_contact[:] = w.contact
+        swing_kernel(
+            self._robot._params, w.pose, w.feet, w.swing_body, w.contact, w.phase,
+            w.target_body, w.start_z, w.swing_lift, self._du_max, w.angles, self._max_step,
+            math.inf if sensed is None else p.touchdown_speed * self._dt, w.active, rise,
+            p.bisections, self._next_angles,
+        )
+        w.angles, self._next_angles = self._next_angles, w.angles
+        if sensed is not None:
+            probe_down(w, sensed, self._was_contact, self._du_max,
+                       p.touchdown_speed * self._dt)
+        w.margin = float(margin(w.feet, w.contact, w.pose[0], w.pose[1]))
+        self.t += self._dt
+
+    def _stance_pose(self) -> np.ndarray:
+        """Body ``z, roll, pitch`` standing over the working feet once the swings land."""
+        w = self._walk
+        landed = np.empty_like(w.feet)
+        landed_feet(w.pose, w.feet, w.contact, w.target_body, landed)
+        return self._ground.plane_pose(landed[w.active], w.pose, self._robot.stand_height,
+                                       self._params.attitude)
+
+    def _settle_body(self) -> None:
+        """Ask this tick's change of body height and attitude, at the settling speeds."""
+        w, p = self._walk, self._params
+        error = self._stance_pose() - w.pose[2:5]
+        limit = np.array([p.settle_speed, p.tilt_speed, p.tilt_speed]) * self._dt
+        w.settle[:] = np.clip(error, -limit, limit)
+        if self._ground.flat and np.abs(error).max() <= _SETTLED:
+            self._settling = False
+
+    def _replan_swings(self) -> None:
+        """Choose new footholds for the swings not yet far along, for a new command."""
+        w, footholds = self._walk, self._footholds
+        for leg in np.flatnonzero(~w.contact & w.active & (w.phase < 0.5)):
+            target = footholds.choose(w, leg, w.command, self._stepping.chord_rule)
+            lift = footholds.clear_lift(w, leg, target)
+            if footholds.swing_time(w, leg, target, lift) >= 0:
+                w.target_body[leg] = target
+                w.swing_lift[leg] = lift

@@ -1,0 +1,92 @@
+"""What the gait reports: the state after one tick, and a whole walk.
+
+Shape rule: a body pose is ``(x, y, z, roll, pitch, yaw)`` in the world frame
+(:mod:`pentapod_kin.frames`); feet are ``(n_legs, 3)`` in the world frame,
+joint angles ``(n_legs, 3)``, masks ``(n_legs,)``. A :class:`Trajectory`
+stacks them over ``T + 1`` rows.
+
+Both types hold arrays, so they compare by identity (``eq=False``): compare
+their fields with :func:`numpy.array_equal` or :func:`numpy.allclose`.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+__all__ = ["GaitState", "Trajectory"]
+
+
+@dataclass(frozen=True, eq=False)
+class GaitState:
+    """The robot after one tick of :meth:`Planner.step` (arrays are copies).
+
+    Attributes
+    ----------
+    t : float
+        Time since the planner started, seconds.
+    body : ndarray, shape (6,)
+        ``x, y, z, roll, pitch, yaw`` of the body in the world frame.
+    feet : ndarray, shape (n_legs, 3)
+        Foot positions in the world frame, metres.
+    contact : ndarray of bool, shape (n_legs,)
+        True for a foot on the ground (stance).
+    angles : ndarray, shape (n_legs, 3)
+        Joint angles ``theta, phi, alpha``, radians.
+    margin : float
+        Static stability margin, metres (see :func:`support_margin`).
+    velocity : ndarray, shape (3,)
+        Body velocity achieved this tick, ``(vx, vy, wz)`` in the body frame.
+    phase : ndarray, shape (n_legs,)
+        Swing phase in [0, 1) of each foot in the air, 0 for stance feet.
+    """
+
+    t: float
+    body: np.ndarray
+    feet: np.ndarray
+    contact: np.ndarray
+    angles: np.ndarray
+    margin: float
+    velocity: np.ndarray
+    phase: np.ndarray
+
+
+@dataclass(frozen=True, eq=False)
+class Trajectory:
+    """A simulated walk: ``T + 1`` rows, the initial standing state first.
+
+    Attributes
+    ----------
+    t : ndarray, shape (T + 1,)
+        Time, seconds.
+    body : ndarray, shape (T + 1, 6)
+        ``x, y, z, roll, pitch, yaw`` in the world frame.
+    feet : ndarray, shape (T + 1, n_legs, 3)
+        Foot positions in the world frame.
+    contact : ndarray of bool, shape (T + 1, n_legs)
+        Stance mask.
+    angles : ndarray, shape (T + 1, n_legs, 3)
+        Joint angles.
+    margin : ndarray, shape (T + 1,)
+        Static stability margin, metres.
+    velocity : ndarray, shape (T + 1, 3)
+        Body velocity achieved in each tick (zeros in the first row).
+    phase : ndarray, shape (T + 1, n_legs)
+        Swing phase of each foot, 0 in stance.
+    """
+
+    t: np.ndarray
+    body: np.ndarray
+    feet: np.ndarray
+    contact: np.ndarray
+    angles: np.ndarray
+    margin: np.ndarray
+    velocity: np.ndarray
+    phase: np.ndarray
+
+    def row(self, k: int) -> GaitState:
+        """Row ``k`` as a :class:`GaitState` (views into this trajectory's arrays)."""
+        return GaitState(float(self.t[k]), self.body[k], self.feet[k], self.contact[k],
+                         self.angles[k], float(self.margin[k]), self.velocity[k],
+                         self.phase[k])

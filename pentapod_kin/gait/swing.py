@@ -1,0 +1,277 @@
+"""Swings: the path a foot takes through the air, at the speed its servos allow.
+
+A swing goes from lift-off to its target (both in the body frame) in phase
+``u`` from 0 to 1: for the first ``rise`` of the phase the foot only rises,
+then it moves across (a quintic ease, so it starts and stops smoothly) while
+staying at full height, and for the last ``rise`` it is only lowered. Each
+tick the phase advances as far as the servos allow (bisection), and the foot
+is kept over its world position while low, so it leaves and meets the ground
+straight up and down while the body moves on.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from numba import njit
+
+from .._core._boundary import solve_foot
+from .._core._config import JIT
+from .._core._frames import rotation_rows, to_body, to_world
+from ..frames import pose_to_body, pose_to_world
+from .ground import Ground
+from .walk import Walk
+
+__all__: list[str] = []
+
+
+@njit(inline="always", **JIT)
+def profile(u, rise):
+    """Horizontal progress (0..1) and height fraction (0..1) at swing phase ``u``."""
+    s = min(max((u - rise) / (1.0 - 2.0 * rise), 0.0), 1.0)
+    progress = s * s * s * (10.0 + s * (6.0 * s - 15.0))
+    r = min(min(u, 1.0 - u) / rise, 1.0)
+    return progress, r * r * (3.0 - 2.0 * r)
+
+
+@njit(**JIT)
+def solve_within(p, leg, bx, by, bz, prev, max_step, out_angles):
+    """IK of one body-frame foot, checked against the limits and ``max_step``.
+
+    True (and the angles written) if the foot is inside the joint limits and no
+    joint moves more than ``max_step`` from ``prev``.
+    """
+    theta, phi, alpha, ok = solve_foot(bx, by, bz, p, leg)
+    if not ok:
+        return False
+    if (abs(theta - prev[leg, 0]) > max_step or abs(phi - prev[leg, 1]) > max_step
+            or abs(alpha - prev[leg, 2]) > max_step):
+        return False
+    out_angles[leg, 0] = theta
+    out_angles[leg, 1] = phi
+    out_angles[leg, 2] = alpha
+    return True
+
+
+@njit(**JIT)
+def swing_point(u0, u1, x, y, z, tx, ty, tz, z0, lift, rise):
+    """Body-frame foot position at phase ``u1`` from ``(x, y, z)`` at phase ``u0``.
+
+    The horizontal position covers the fraction of the remaining distance to
+    the target ``t`` that the profile covers from ``u0`` to ``u1``, so a target
+    changed mid-swing is still reached at ``u1 = 1`` (once the foot is over it,
+    it stays over it); the height is the line
+    from the lift-off height ``z0`` to the target's plus ``lift`` times the
+    height profile, plus the foot's offset from that path at ``u0`` (a target
+    or lift changed mid-swing) shrinking linearly to 0 at ``u1 = 1``, so the
+    foot never jumps; while lowered, never below the target before touchdown.
+    """
+    s0, height0 = profile(u0, rise)
+    s1, height = profile(u1, rise)
+    f = (s1 - s0) / (1.0 - s0) if s0 < 1.0 else 1.0
+    offset = z - (z0 + (tz - z0) * s0 + lift * height0)
+    fade = (1.0 - u1) / (1.0 - u0) if u0 < 1.0 else 0.0
+    z1 = z0 + (tz - z0) * s1 + lift * height + offset * fade
+    if s0 >= 1.0 and u1 < 1.0:
+        z1 = max(z1, tz)
+    return x + (tx - x) * f, y + (ty - y) * f, z1
+
+
+@njit(**JIT)
+def swing_advance(p, leg, u0, high, x, y, z, tx, ty, tz, z0, lift, direct, prev, max_step,
+                  max_drop, rise, bisections, angles):
+    """Largest phase step in ``[0, high]`` the servos allow, and the foot there.
+
+    Along the swing path, or (``direct``) straight at the target; in the
+    second half of the swing the foot drops at most ``max_drop``. Writes the leg's angles for the
+    step found.
+    """
+    lowering = u0 >= 0.5
+    low = 0.0
+    bx, by, bz = x, y, z
+    for attempt in range(bisections + 1):
+        du = high if attempt == 0 else 0.5 * (low + high)
+        if direct:
+            g = du / (1.0 - u0)
+            nx, ny, nz = x + (tx - x) * g, y + (ty - y) * g, z + (tz - z) * g
+        else:
+            nx, ny, nz = swing_point(u0, u0 + du, x, y, z, tx, ty, tz, z0, lift, rise)
+        if (not (lowering and z - nz > max_drop)
+                and solve_within(p, leg, nx, ny, nz, prev, max_step, angles)):
+            # the last success (the largest step) wrote this foot's angles
+            low = du
+            bx, by, bz = nx, ny, nz
+            if attempt == 0:
+                break
+        else:
+            high = du
+    return low, bx, by, bz
+
+
+@njit(**JIT)
+def swing_kernel(p, pose, feet, swing_body, contact, phase, target_body, start_z, lift,
+                 du_max, prev, max_step, max_drop, active, rise, bisections, angles):
+    """Advance every swing foot as far along its path as the servos allow.
+
+    Swing feet move in the body frame; their world positions are then put at
+    ``pose``. ``lift`` is each leg's swing height (raised over high ground).
+    Where the path leaves the workspace (a hole between the samples it was
+    checked at, or a target moved under a moving body), the foot heads
+    straight for its target instead. A foot low in its swing (rising, with no
+    horizontal progress yet, or being lowered over its target) is first put
+    back over its world position of the last tick (``feet``), if the servos
+    allow, so it leaves and meets the ground straight up and down while the
+    body moves on. A foot coming down
+    drops at most ``max_drop`` a tick. A leg not ``active`` (disabled) is
+    carried by the body at ``swing_body``.
+    """
+    r = rotation_rows(pose[3], pose[4], pose[5])
+    for leg in range(feet.shape[0]):
+        if contact[leg]:
+            continue
+        if not active[leg]:
+            wx, wy, wz = to_world(r, pose, swing_body[leg, 0], swing_body[leg, 1],
+                                  swing_body[leg, 2])
+            feet[leg, 0] = wx
+            feet[leg, 1] = wy
+            feet[leg, 2] = wz
+            continue
+        u0 = phase[leg]
+        x, y, z = swing_body[leg, 0], swing_body[leg, 1], swing_body[leg, 2]
+        tx, ty, tz = target_body[leg, 0], target_body[leg, 1], target_body[leg, 2]
+        if u0 <= rise or u0 >= 1.0 - rise:
+            hx, hy, hz = to_body(r, pose, feet[leg, 0], feet[leg, 1], feet[leg, 2])
+            if solve_within(p, leg, hx, hy, hz, prev, max_step, angles):
+                # angles written there: the held point stands if no step is found
+                x, y, z = hx, hy, hz
+        high = min(du_max, 1.0 - u0)
+        du, x, y, z = swing_advance(p, leg, u0, high, x, y, z, tx, ty, tz, start_z[leg],
+                                    lift[leg], False, prev, max_step, max_drop, rise,
+                                    bisections, angles)
+        if du == 0.0:
+            du, x, y, z = swing_advance(p, leg, u0, high, x, y, z, tx, ty, tz, start_z[leg],
+                                        lift[leg], True, prev, max_step, max_drop, rise,
+                                        bisections, angles)
+        swing_body[leg, 0], swing_body[leg, 1], swing_body[leg, 2] = x, y, z
+        u = u0 + du
+        if u >= 1.0 - 1e-12:
+            contact[leg] = True
+            phase[leg] = 0.0
+        else:
+            phase[leg] = u
+        wx, wy, wz = to_world(r, pose, x, y, z)
+        feet[leg, 0] = wx
+        feet[leg, 1] = wy
+        feet[leg, 2] = wz
+
+
+@njit(**JIT)
+def swing_time(p, leg, foot, target, lift, servo_speed, min_time, samples, rise):
+    """Time-optimal duration of a body-frame swing from ``foot`` to ``target``.
+
+    -1 if its path leaves the workspace.
+
+    The duration is the sum over ``samples`` path steps of the largest joint
+    change, divided by the servo speed, and at least ``min_time``.
+    """
+    total = 0.0
+    q0 = q1 = q2 = 0.0
+    for i in range(samples + 1):
+        u = i / samples
+        s, height = profile(u, rise)
+        theta, phi, alpha, ok = solve_foot(
+            foot[0] + (target[0] - foot[0]) * s,
+            foot[1] + (target[1] - foot[1]) * s,
+            foot[2] + (target[2] - foot[2]) * s + lift * height,
+            p, leg,
+        )
+        if not ok:
+            return -1.0
+        if i > 0:
+            total += max(abs(theta - q0), max(abs(phi - q1), abs(alpha - q2)))
+        q0, q1, q2 = theta, phi, alpha
+    return max(total / servo_speed, min_time)
+
+
+@njit(**JIT)
+def swing_times(p, leg, start, targets, lift, servo_speed, min_time, samples, rise, out):
+    """:func:`swing_time` from ``start`` to each of ``targets`` (K, 3)."""
+    for k in range(targets.shape[0]):
+        out[k] = swing_time(p, leg, start, targets[k], lift, servo_speed, min_time, samples,
+                            rise)
+
+
+@njit(**JIT)
+def solve_one(x, y, z, p, leg):
+    """``theta, phi, alpha, ok`` of one body-frame foot, callable from Python."""
+    return solve_foot(x, y, z, p, leg)
+
+
+
+
+# ---------------------------------------------------------------- swing bookkeeping
+
+
+def start_swing(walk: Walk, leg: int, target: np.ndarray, lift: float) -> None:
+    """Lift ``leg``: a swing from where its foot stands to ``target`` (body frame)."""
+    walk.contact[leg] = False
+    walk.phase[leg] = 0.0
+    walk.target_body[leg] = target
+    walk.swing_lift[leg] = lift
+    walk.swing_body[leg] = walk.feet_body()[leg]
+    walk.start_z[leg] = walk.swing_body[leg, 2]
+
+
+def held(walk: Walk, rise: float) -> tuple[np.ndarray, np.ndarray]:
+    """Swing feet kept over a point in the world, and those points.
+
+    A rising foot is kept over where it is, a lowered one over its
+    touchdown point (see :func:`hold_in_world`).
+    """
+    swing = ~walk.contact & walk.active
+    rising = swing & (walk.phase <= rise)
+    lowering = swing & (walk.phase >= 1.0 - rise)
+    points = np.where(lowering[:, None], walk.target_world, walk.feet)
+    return rising | lowering, points
+
+
+def hold_in_world(walk: Walk, ground: Ground, rise: float) -> None:
+    """Keep swings vertical in the world where they are low.
+
+    While a swing foot is lowered it stays over its touchdown point in the
+    world (:func:`swing_kernel` holds it over its lift-off point while it
+    rises): the body moving on neither scuffs it along the ground at
+    lift-off or touchdown nor drags it into the side of a block. In
+    between, the target moves with the body and stays on the ground under
+    it.
+    """
+    swing = ~walk.contact & walk.active
+    lowering = swing & (walk.phase >= 1.0 - rise)
+    moving = swing & ~lowering
+    if moving.any():
+        walk.target_world[moving] = ground.world(walk.pose, walk.target_body[moving])
+    walk.target_body[swing] = pose_to_body(walk.pose, walk.target_world[swing])
+
+
+def sense_touchdown(walk: Walk, sensed: np.ndarray, rise: float) -> None:
+    """Swing feet being lowered that measure a contact touch down where they are."""
+    down = sensed & ~walk.contact & (walk.phase >= 1.0 - rise)
+    walk.contact[down] = True
+    walk.phase[down] = 0.0
+
+
+def probe_down(walk: Walk, sensed: np.ndarray, was_contact: np.ndarray, du_max: float,
+               drop: float) -> None:
+    """Send on down a foot that reached its foothold without a measured contact.
+
+    It stays a swing foot near the end of its path, its target ``drop``
+    lower each tick, until it measures a contact.
+    """
+    landed = walk.contact & ~was_contact & ~sensed
+    if not landed.any():
+        return
+    walk.contact[landed] = False
+    walk.phase[landed] = 1.0 - du_max
+    walk.target_body[landed, 2] -= drop
+    walk.target_world[landed] = pose_to_world(walk.pose, walk.target_body[landed])
+    walk.start_z[landed] = walk.target_body[landed, 2]
+    walk.swing_lift[landed] = 0.0

@@ -1,0 +1,80 @@
+"""The planner's working state: one record of arrays that every part of a tick reads and writes.
+
+Feet and body pose are in the world frame; swing targets and swing feet in
+the body frame (they are carried by the body while in the air). Nothing here
+computes: it is the shared memory of :class:`~pentapod_kin.gait.Planner`, its
+stepping strategy, its footholds and its swings.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from ..frames import pose_to_body
+
+__all__ = ["Walk"]
+
+
+class Walk:
+    """Arrays of one walking robot, ``n`` legs.
+
+    Attributes
+    ----------
+    pose : ndarray, shape (6,)
+        Body pose in the world.
+    feet : ndarray, shape (n, 3)
+        Feet in the world.
+    contact, active : ndarray of bool, shape (n,)
+        Stance feet; working (not disabled) legs.
+    angles : ndarray, shape (n, 3)
+        Joint angles.
+    phase : ndarray, shape (n,)
+        Swing phase, 0 in stance.
+    neutral : ndarray, shape (n, 3)
+        Neutral feet, body frame, on flat ground at the standing height.
+    target_body, swing_body : ndarray, shape (n, 3)
+        Each swing's target and the swing foot, body frame.
+    target_world : ndarray, shape (n, 3)
+        Each swing's target in the world (held there while lowered).
+    start_z, swing_lift : ndarray, shape (n,)
+        Lift-off height (body frame) and swing height of each swing.
+    command, velocity, settle : ndarray, shape (3,)
+        The command followed, the twist achieved, the height/roll/pitch change asked.
+    scale : float
+        Fraction of the twist achieved last tick.
+    margin : float
+        Stability margin now.
+    """
+
+    def __init__(self, pose: np.ndarray, feet: np.ndarray, neutral: np.ndarray,
+                 active: np.ndarray) -> None:
+        n = feet.shape[0]
+        self.pose = pose
+        self.feet = feet
+        self.neutral = neutral
+        self.active = active
+        self.contact = active.copy()
+        self.angles = np.zeros((n, 3))
+        self.phase = np.zeros(n)
+        self.target_body = neutral.copy()
+        self.swing_body = neutral.copy()
+        self.target_world = feet.copy()
+        self.start_z = np.zeros(n)
+        self.swing_lift = np.zeros(n)
+        self.command = np.zeros(3)
+        self.velocity = np.zeros(3)
+        self.settle = np.zeros(3)
+        self.scale = 1.0
+        self.margin = 0.0
+
+    def feet_body(self) -> np.ndarray:
+        """Feet in the body frame."""
+        return pose_to_body(self.pose, self.feet)
+
+    def all_down(self) -> bool:
+        """Whether every working foot is on the ground."""
+        return bool((self.contact | ~self.active).all())
+
+    def swing_start(self, leg: int) -> np.ndarray:
+        """Where a swing of ``leg`` starts from: the swing foot, or the stance foot (body frame)."""
+        return self.swing_body[leg] if not self.contact[leg] else self.feet_body()[leg]
