@@ -1,0 +1,334 @@
+"""The two-timer PWM schedule of one frame and the interrupt table that plays it."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+
+from ._checks import finite_scalar as _finite_scalar
+from ._checks import readonly as _readonly
+from ._checks import real as _real
+
+__all__ = ["InterruptTable", "Schedule", "timer_tick_us", "two_timer_schedule"]
+
+#: How close a period must be to a whole number of timer ticks, in ticks.
+_TICK_SLACK = 1e-9
+
+#: Pin masks are uint64: at most this many channels in an interrupt table.
+_MAX_MASK_CHANNELS = 64
+
+
+def timer_tick_us(timer_hz: float = 16e6, prescaler: int = 8) -> float:
+    """Length of one timer tick, microseconds: ``prescaler / timer_hz``.
+
+    Parameters
+    ----------
+    timer_hz : float, default 16e6
+        Timer clock, Hz.
+    prescaler : int, default 8
+        Clock divider in front of the counter.
+
+    Returns
+    -------
+    float
+        Tick, microseconds (0.5 for 16 MHz with prescaler 8).
+
+    Raises
+    ------
+    TypeError, ValueError
+        If ``timer_hz`` is not a positive number or ``prescaler`` not a
+        positive integer.
+    """
+    hz = _finite_scalar(timer_hz, "timer_hz", positive=True)
+    if isinstance(prescaler, bool) or not isinstance(prescaler, (int, np.integer)):
+        raise TypeError(f"prescaler must be an integer, got {type(prescaler).__name__}")
+    if prescaler < 1:
+        raise ValueError(f"prescaler must be >= 1, got {prescaler}")
+    return int(prescaler) * 1e6 / hz
+
+
+@dataclass(frozen=True)
+class InterruptTable:
+    """What a microcontroller loads to play one :class:`Schedule`.
+
+    Firmware: the timer-1 interrupt (every ``frame_ticks``) sets every pin
+    high, loads ``periods_ticks[0]`` into timer 2 and sets ``k = 0``; each
+    timer-2 interrupt lowers the pins in ``pin_masks[k]``, increments ``k`` and
+    loads ``periods_ticks[k]``, or stops timer 2 after the last event. A
+    counter that runs ``0..TOP`` has ``TOP = period - 1``.
+
+    Attributes
+    ----------
+    tick_us : float
+        One timer tick, microseconds.
+    frame_ticks : int
+        Timer-1 period in ticks.
+    periods_ticks : ndarray of int64, shape (n_events,)
+        Timer-2 period before each event: the first from the timer-1
+        interrupt, then the gaps.
+    pin_masks : ndarray of uint64, shape (n_events,)
+        Bit ``c`` is set where channel ``c`` falls at that event.
+    """
+
+    tick_us: float
+    frame_ticks: int
+    periods_ticks: np.ndarray
+    pin_masks: np.ndarray
+
+
+@dataclass(frozen=True, eq=False)
+class Schedule:
+    """One 20 ms frame of the two-timer PWM scheme; build it with :func:`two_timer_schedule`.
+
+    Attributes
+    ----------
+    pulses_us : ndarray, shape (n_channels,)
+        The requested pulse widths, microseconds.
+    fall_us : ndarray, shape (n_channels,)
+        When each channel actually falls, microseconds after the frame start.
+    event_of_channel : ndarray of intp, shape (n_channels,)
+        Index of the timer-2 event at which each channel falls.
+    times_us : ndarray, shape (n_events,)
+        Timer-2 event times from the frame start, strictly increasing, on the tick.
+    periods_us : ndarray, shape (n_events,)
+        Timer-2 periods: the first from the frame start, then the gaps; their
+        running sum is ``times_us``.
+    idle_us : float
+        Time from the last event to the frame's end (timer 2 off).
+    frame_us, tick_us, min_gap_us : float
+        The frame (timer-1 period), the timer tick and the shortest gap
+        allowed between events, microseconds.
+    """
+
+    pulses_us: np.ndarray
+    fall_us: np.ndarray
+    event_of_channel: np.ndarray
+    times_us: np.ndarray
+    periods_us: np.ndarray
+    idle_us: float
+    frame_us: float
+    tick_us: float
+    min_gap_us: float
+
+    @property
+    def max_error_us(self) -> float:
+        """Worst ``|fall_us - pulses_us|``: quantisation to the tick plus merging."""
+        return float(abs(self.fall_us - self.pulses_us).max())
+
+    @property
+    def merge_error_us(self) -> float:
+        """What merging adds: the worst distance of a fall from its own tick."""
+        own_tick = np.rint(self.pulses_us / self.tick_us) * self.tick_us
+        return float(abs(self.fall_us - own_tick).max())
+
+    @property
+    def n_events(self) -> int:
+        """Number of timer-2 interrupts in the frame."""
+        return self.times_us.size
+
+    @property
+    def pins(self) -> tuple[tuple[int, ...], ...]:
+        """Channels lowered at each event, ascending within an event."""
+        order = np.argsort(self.event_of_channel, kind="stable")
+        counts = np.bincount(self.event_of_channel, minlength=self.n_events)
+        return tuple(tuple(g.tolist()) for g in np.split(order, np.cumsum(counts)[:-1]))
+
+    def waveform(self, t_us: Any) -> np.ndarray:
+        """Level of every channel at given times; the frame repeats every ``frame_us``.
+
+        Parameters
+        ----------
+        t_us : array-like
+            Times, microseconds from a frame start.
+
+        Returns
+        -------
+        high : ndarray of bool, shape (*t_us.shape, n_channels)
+            True while a channel is high: from the frame start (inclusive)
+            until its fall (exclusive).
+
+        Raises
+        ------
+        TypeError, ValueError
+            If ``t_us`` is not real numbers or not finite.
+        """
+        t = _real(t_us, "t_us")
+        if not np.all(np.isfinite(t)):
+            raise ValueError(f"t_us must be finite, got {t.tolist()}")
+        return np.mod(t, self.frame_us)[..., None] < self.fall_us
+
+    def interrupt_table(
+        self, timer_hz: float = 16e6, prescaler: int = 8, counter_bits: int = 16
+    ) -> InterruptTable:
+        """Periods in timer ticks and pin bitmasks, as a microcontroller loads them.
+
+        Parameters
+        ----------
+        timer_hz : float, default 16e6
+            Clock of both timers, Hz.
+        prescaler : int, default 8
+            Clock divider of both timers.
+        counter_bits : int, default 16
+            Width of the timer counters; every period must fit.
+
+        Returns
+        -------
+        InterruptTable
+
+        Raises
+        ------
+        ValueError
+            If a period is not a whole number of this timer's ticks (build the
+            schedule with ``tick_us=timer_tick_us(timer_hz, prescaler)``), a
+            period does not fit the counter, or there are more than 64 channels.
+        """
+        tick = timer_tick_us(timer_hz, prescaler)
+        if isinstance(counter_bits, bool) or not isinstance(counter_bits, (int, np.integer)):
+            raise TypeError(f"counter_bits must be an integer, got {type(counter_bits).__name__}")
+        if not 1 <= counter_bits <= 62:
+            raise ValueError(f"counter_bits must be in 1..62, got {counter_bits}")
+        n = self.fall_us.size
+        if n > _MAX_MASK_CHANNELS:
+            raise ValueError(f"pin masks hold at most {_MAX_MASK_CHANNELS} channels, got {n}")
+        ticks = np.append(self.periods_us, self.frame_us) / tick
+        whole = np.rint(ticks)
+        if np.any(np.abs(ticks - whole) > _TICK_SLACK):
+            raise ValueError(
+                f"the schedule's times are not whole ticks of a {timer_hz:g} Hz timer with "
+                f"prescaler {prescaler} (tick {tick:g} us, schedule tick {self.tick_us:g} us); "
+                f"build it with tick_us=timer_tick_us({timer_hz:g}, {prescaler})"
+            )
+        whole = whole.astype(np.int64)
+        if whole.max() > 2**counter_bits:
+            raise ValueError(
+                f"a period of {int(whole.max())} ticks does not fit a {counter_bits}-bit counter "
+                f"(at most {2**counter_bits}); use a larger prescaler"
+            )
+        bits = np.left_shift(np.uint64(1), np.arange(n, dtype=np.uint64))
+        masks = np.zeros(self.n_events, dtype=np.uint64)
+        np.bitwise_or.at(masks, self.event_of_channel, bits)
+        return InterruptTable(
+            tick_us=tick,
+            frame_ticks=int(whole[-1]),
+            periods_ticks=_readonly(whole[:-1]),
+            pin_masks=_readonly(masks),
+        )
+
+
+def two_timer_schedule(
+    pulses_us: Any,
+    frame_us: float = 20000.0,
+    tick_us: float = 0.5,
+    min_gap_us: float = 0.0,
+    valid_us: tuple[float, float] = (500.0, 2500.0),
+) -> Schedule:
+    """Build the timer-2 events of one frame that lower every channel at its pulse width.
+
+    Each pulse is rounded to the nearest tick; channels are sorted by it and
+    those on the same tick share an event. With ``min_gap_us > 0`` (the
+    interrupt's own run time) consecutive events closer than it are merged,
+    in chains, into one event at the middle of the group (rounded down to the
+    tick), so every gap between events is at least ``min_gap_us``.
+
+    Parameters
+    ----------
+    pulses_us : array-like, shape (n_channels,)
+        Pulse width of each channel (0-based), microseconds.
+    frame_us : float, default 20000.0
+        Timer-1 period (50 Hz), microseconds.
+    tick_us : float, default 0.5
+        Timer tick, microseconds: 16 MHz with prescaler 8 (see :func:`timer_tick_us`).
+    min_gap_us : float, default 0.0
+        Shortest time allowed between two timer-2 events, microseconds.
+    valid_us : (float, float), default (500.0, 2500.0)
+        Inclusive range a pulse must be in, microseconds; ``tick_us <= low``
+        and ``high <= frame_us - max(tick_us, min_gap_us)``.
+
+    Returns
+    -------
+    Schedule
+
+    Raises
+    ------
+    ValueError
+        If ``pulses_us`` is not a non-empty 1-D array of finite values inside
+        ``valid_us``, or a timing argument is out of its range.
+    TypeError
+        If an argument is not real numbers.
+
+    Examples
+    --------
+    The report's worked example (Tables 5 and 6), servos 1..5 on channels 0..4:
+
+    >>> s = two_timer_schedule([1250.0, 1500.0, 2000.0, 1000.0, 1500.0])
+    >>> s.times_us.tolist(), s.pins, s.periods_us.tolist()
+    ([1000.0, 1250.0, 1500.0, 2000.0], ((3,), (0,), (1, 4), (2,)), [1000.0, 250.0, 250.0, 500.0])
+    """
+    frame = _finite_scalar(frame_us, "frame_us", positive=True)
+    tick = _finite_scalar(tick_us, "tick_us", positive=True)
+    gap = _finite_scalar(min_gap_us, "min_gap_us")
+    if gap < 0:
+        raise ValueError(f"min_gap_us must be >= 0, got {min_gap_us!r}")
+    lo, hi = _valid_range(valid_us, frame, tick, gap)
+    p = _real(pulses_us, "pulses_us")
+    if p.ndim != 1 or p.size == 0:
+        raise ValueError(f"pulses_us must be a non-empty 1-D array (n_channels,), got shape "
+                         f"{p.shape}")
+    p = _readonly(p.copy())
+
+    ticks = np.rint(p / tick)
+    order = ticks.argsort(kind="stable")
+    # NaN sorts last and fails both comparisons: this checks every pulse
+    if not (lo <= p[order[0]] and p[order[-1]] <= hi):
+        bad = int(np.flatnonzero(~((p >= lo) & (p <= hi)))[0])
+        raise ValueError(
+            f"pulses_us[{bad}] = {float(p[bad])!r} us is not finite or outside valid_us "
+            f"[{lo:g}, {hi:g}] us"
+        )
+    sorted_ticks = ticks[order]
+    starts_event = np.empty(p.size, dtype=np.bool_)
+    starts_event[0] = True
+    # distinct ticks merge while closer than min_gap: single linkage in time
+    np.greater_equal(sorted_ticks[1:] - sorted_ticks[:-1], max(1.0, gap / tick),
+                     out=starts_event[1:])
+    event_ticks = sorted_ticks[starts_event]
+    if gap > tick:
+        last_ticks = np.maximum.reduceat(sorted_ticks, starts_event.nonzero()[0])
+        event_ticks = np.floor(0.5 * (event_ticks + last_ticks))
+    event_sorted = starts_event.cumsum()
+    event_sorted -= 1
+    event_of_channel = np.empty(p.size, dtype=np.intp)
+    event_of_channel[order] = event_sorted
+    times = event_ticks * tick
+    periods = np.empty_like(times)
+    periods[0] = times[0]
+    np.subtract(event_ticks[1:], event_ticks[:-1], out=periods[1:])
+    periods[1:] *= tick
+    return Schedule(
+        pulses_us=p,
+        fall_us=_readonly(times[event_of_channel]),
+        event_of_channel=_readonly(event_of_channel),
+        times_us=_readonly(times),
+        periods_us=_readonly(periods),
+        idle_us=frame - float(times[-1]),
+        frame_us=frame,
+        tick_us=tick,
+        min_gap_us=gap,
+    )
+
+
+def _valid_range(valid_us: Any, frame: float, tick: float, gap: float) -> tuple[float, float]:
+    try:
+        lo_value, hi_value = valid_us
+    except (TypeError, ValueError) as exc:
+        raise ValueError(f"valid_us must be two numbers (low, high), got {valid_us!r}") from exc
+    lo = _finite_scalar(lo_value, "valid_us[0]")
+    hi = _finite_scalar(hi_value, "valid_us[1]")
+    if not (tick <= lo < hi <= frame - max(tick, gap)):
+        raise ValueError(
+            f"valid_us must satisfy tick_us <= low < high <= frame_us - max(tick_us, "
+            f"min_gap_us) = {frame - max(tick, gap):g}, got {valid_us!r} with tick_us={tick:g}"
+        )
+    return lo, hi
