@@ -560,9 +560,9 @@ def test_bad_dict(data, match):
         ([900.0], {"valid_us": (1000.0, 2000.0)}, ValueError, r"valid_us \[1000, 2000\]"),
         (["a"], {}, TypeError, "dtype <U1"),
         ([1500.0], {"tick_us": 0.0}, ValueError, "tick_us must be a positive finite number"),
-        ([1500.0], {"tick_us": "0.5"}, TypeError, "tick_us must be a real number, got str"),
-        ([1500.0], {"frame_us": np.inf}, ValueError, "frame_us must be a positive finite"),
-        ([1500.0], {"min_gap_us": -1.0}, ValueError, "min_gap_us must be >= 0"),
+        ([1500.0], {"tick_us": "0.5"}, ValueError, "tick_us must be a real number, got '0.5'"),
+        ([1500.0], {"frame_us": np.inf}, ValueError, "frame_us must be a finite number, got inf"),
+        ([1500.0], {"min_gap_us": -1.0}, ValueError, "min_gap_us must be a non-negative finite"),
         ([1500.0], {"valid_us": (2000.0, 1000.0)}, ValueError, "valid_us must satisfy"),
         ([1500.0], {"valid_us": (0.1, 2000.0)}, ValueError, "tick_us <= low"),
         ([1500.0], {"valid_us": (500.0, 20000.0)}, ValueError, "high <= frame_us"),
@@ -588,9 +588,9 @@ def test_bad_waveform_times():
     [
         (TABLE5_US, {"prescaler": 3}, ValueError, r"not whole ticks .*\(tick 0.1875 us"),
         (TABLE5_US, {"counter_bits": 8}, ValueError, "40000 ticks does not fit a 8-bit"),
-        (TABLE5_US, {"counter_bits": 0}, ValueError, "counter_bits must be in 1..62"),
-        (TABLE5_US, {"prescaler": 0}, ValueError, "prescaler must be >= 1"),
-        (TABLE5_US, {"prescaler": 8.0}, TypeError, "prescaler must be an integer, got float"),
+        (TABLE5_US, {"counter_bits": 0}, ValueError, r"counter_bits must be an integer in \[1, 62"),
+        (TABLE5_US, {"prescaler": 0}, ValueError, r"prescaler must be an integer in \[1, inf\]"),
+        (TABLE5_US, {"prescaler": 8.0}, ValueError, "prescaler must be an integer, got 8.0"),
         (TABLE5_US, {"timer_hz": -1.0}, ValueError, "timer_hz must be a positive"),
         ([1500.0] * 65, {}, ValueError, "at most 64 channels, got 65"),
     ],
@@ -603,7 +603,7 @@ def test_bad_interrupt_table(pulses, kwargs, error, match):
 def test_bad_budget_input():
     with pytest.raises(TypeError, match="servo_map must be a ServoMap, got Robot"):
         timing_error_budget(ROBOT)
-    with pytest.raises(ValueError, match="min_gap_us must be >= 0"):
+    with pytest.raises(ValueError, match="min_gap_us must be a non-negative finite"):
         timing_error_budget(SERVOS, min_gap_us=-0.5)
     with pytest.raises(ValueError, match="tick_us must be a positive"):
         timing_error_budget(SERVOS, tick_us=0.0)
@@ -630,11 +630,32 @@ def test_bad_slew_input(args, error, match):
     ("args", "kwargs", "error", "match"),
     [
         ((SERVOS, 0.0), {}, ValueError, "update_interval_s must be a positive"),
-        ((SERVOS, 0.02), {"speed_fraction": 1.5}, ValueError, r"speed_fraction must be in \(0,"),
-        ((SERVOS, 0.02), {"speed_fraction": 0.0}, ValueError, "speed_fraction must be a positive"),
+        ((SERVOS, 0.02), {"speed_fraction": 1.5}, ValueError, r"speed_fraction .* in \(0, 1\]"),
+        ((SERVOS, 0.02), {"speed_fraction": 0.0}, ValueError, r"speed_fraction .* 1\], got 0.0"),
         ((ROBOT, 0.02), {}, TypeError, "servo_map must be a ServoMap"),
     ],
 )
 def test_bad_slew_step_input(args, kwargs, error, match):
     with pytest.raises(error, match=match):
         slew_max_step(*args, **kwargs)
+
+
+@pytest.mark.parametrize(
+    ("call", "name"),
+    [
+        (lambda: two_timer_schedule(TABLE5_US, min_gap_us=True), "min_gap_us"),
+        (lambda: two_timer_schedule(TABLE5_US, tick_us=True), "tick_us"),
+        (lambda: two_timer_schedule(TABLE5_US, frame_us=np.True_), "frame_us"),
+        (lambda: two_timer_schedule(TABLE5_US, valid_us=(True, 2000.0)), r"valid_us\[0\]"),
+        (lambda: two_timer_schedule(TABLE5_US).interrupt_table(prescaler=True), "prescaler"),
+        (lambda: two_timer_schedule(TABLE5_US).interrupt_table(counter_bits=True), "counter_bits"),
+        (lambda: timer_tick_us(timer_hz=True), "timer_hz"),
+        (lambda: timing_error_budget(SERVOS, tick_us=True), "tick_us"),
+        (lambda: slew_max_step(SERVOS, True), "update_interval_s"),
+        (lambda: slew_max_step(SERVOS, 0.02, speed_fraction=True), "speed_fraction"),
+    ],
+)
+def test_bool_options_are_refused(call, name):
+    # True is not 1: a bool passed for a number is a mistake, named with the option
+    with pytest.raises(ValueError, match=rf"^{name} must be (a real number|an integer), "):
+        call()

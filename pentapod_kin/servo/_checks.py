@@ -1,16 +1,18 @@
-"""Array checks the servo modules share: real input and read-only results."""
+"""Array checks the servo modules share: real input and read-only results.
+
+Scalar options are checked by :mod:`pentapod_kin._scalars`.
+"""
 
 from __future__ import annotations
 
-import math
 from typing import Any
 
 import numpy as np
 
-__all__ = ["finite_scalar", "readonly", "real"]
+__all__ = ["readonly", "real_array"]
 
 
-def real(value: Any, name: str) -> np.ndarray:
+def real_array(value: Any, name: str) -> np.ndarray:
     """``value`` as a float64 array, or TypeError naming what was received."""
     if type(value) is np.ndarray and value.dtype == np.float64:
         return value
@@ -22,17 +24,7 @@ def real(value: Any, name: str) -> np.ndarray:
     return a.astype(np.float64, copy=False)
 
 
-def finite_scalar(value: Any, name: str, positive: bool = False) -> float:
-    if isinstance(value, bool) or not isinstance(value, (int, float, np.integer, np.floating)):
-        raise TypeError(f"{name} must be a real number, got {type(value).__name__} {value!r:.60}")
-    v = float(value)
-    if not math.isfinite(v) or (positive and v <= 0):
-        kind = "a positive finite" if positive else "a finite"
-        raise ValueError(f"{name} must be {kind} number, got {value!r}")
-    return v
-
-
-
 def readonly(a: np.ndarray) -> np.ndarray:
+    """Mark ``a`` read-only and return it (no copy)."""
     a.flags.writeable = False
     return a

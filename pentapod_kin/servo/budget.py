@@ -7,7 +7,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ._checks import finite_scalar as _finite_scalar
+from .._scalars import non_negative, positive
 from ._checks import readonly as _readonly
 from .servo_map import ServoMap
 
@@ -77,7 +77,8 @@ def timing_error_budget(
     TypeError
         If ``servo_map`` is not a ServoMap.
     ValueError
-        If ``tick_us`` is not positive or ``min_gap_us`` negative.
+        If ``tick_us`` is not a positive finite number or ``min_gap_us`` not
+        a non-negative one (bools are refused).
 
     Notes
     -----
@@ -90,10 +91,8 @@ def timing_error_budget(
     """
     if not isinstance(servo_map, ServoMap):
         raise TypeError(f"servo_map must be a ServoMap, got {type(servo_map).__name__}")
-    tick = _finite_scalar(tick_us, "tick_us", positive=True)
-    gap = _finite_scalar(min_gap_us, "min_gap_us")
-    if gap < 0:
-        raise ValueError(f"min_gap_us must be >= 0, got {min_gap_us!r}")
+    tick = positive(tick_us, "tick_us")
+    gap = non_negative(min_gap_us, "min_gap_us")
     merging_gap = max(math.ceil(gap / tick) - 1, 0)
     pulse_span = math.ceil(
         (servo_map.pulse_range_us[..., 1].max() - servo_map.pulse_range_us[..., 0].min()) / tick

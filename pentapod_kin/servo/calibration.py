@@ -7,7 +7,7 @@ from typing import Any
 
 import numpy as np
 
-from ._checks import real as _real
+from ._checks import real_array as _real
 
 __all__ = ["pulse_us_from_servo_angle", "servo_angle_from_pulse_us"]
 

@@ -7,9 +7,9 @@ from typing import Any
 
 import numpy as np
 
-from ._checks import finite_scalar as _finite_scalar
+from .._scalars import integer, non_negative, positive, real
 from ._checks import readonly as _readonly
-from ._checks import real as _real
+from ._checks import real_array as _real
 
 __all__ = ["InterruptTable", "Schedule", "timer_tick_us", "two_timer_schedule"]
 
@@ -37,16 +37,12 @@ def timer_tick_us(timer_hz: float = 16e6, prescaler: int = 8) -> float:
 
     Raises
     ------
-    TypeError, ValueError
-        If ``timer_hz`` is not a positive number or ``prescaler`` not a
-        positive integer.
+    ValueError
+        If ``timer_hz`` is not a positive finite number or ``prescaler`` not
+        a positive integer (bools are refused).
     """
-    hz = _finite_scalar(timer_hz, "timer_hz", positive=True)
-    if isinstance(prescaler, bool) or not isinstance(prescaler, (int, np.integer)):
-        raise TypeError(f"prescaler must be an integer, got {type(prescaler).__name__}")
-    if prescaler < 1:
-        raise ValueError(f"prescaler must be >= 1, got {prescaler}")
-    return int(prescaler) * 1e6 / hz
+    hz = positive(timer_hz, "timer_hz")
+    return integer(prescaler, "prescaler", low=1) * 1e6 / hz
 
 
 @dataclass(frozen=True)
@@ -182,13 +178,12 @@ class Schedule:
         ValueError
             If a period is not a whole number of this timer's ticks (build the
             schedule with ``tick_us=timer_tick_us(timer_hz, prescaler)``), a
-            period does not fit the counter, or there are more than 64 channels.
+            period does not fit the counter, there are more than 64 channels,
+            or an option is out of range (as :func:`timer_tick_us`;
+            ``counter_bits`` an integer in 1..62).
         """
         tick = timer_tick_us(timer_hz, prescaler)
-        if isinstance(counter_bits, bool) or not isinstance(counter_bits, (int, np.integer)):
-            raise TypeError(f"counter_bits must be an integer, got {type(counter_bits).__name__}")
-        if not 1 <= counter_bits <= 62:
-            raise ValueError(f"counter_bits must be in 1..62, got {counter_bits}")
+        counter_bits = integer(counter_bits, "counter_bits", low=1, high=62)
         n = self.fall_us.size
         if n > _MAX_MASK_CHANNELS:
             raise ValueError(f"pin masks hold at most {_MAX_MASK_CHANNELS} channels, got {n}")
@@ -254,9 +249,10 @@ def two_timer_schedule(
     ------
     ValueError
         If ``pulses_us`` is not a non-empty 1-D array of finite values inside
-        ``valid_us``, or a timing argument is out of its range.
+        ``valid_us``, or a timing option is not a finite number in its range
+        (bools are refused).
     TypeError
-        If an argument is not real numbers.
+        If ``pulses_us`` is not real numbers.
 
     Examples
     --------
@@ -266,11 +262,9 @@ def two_timer_schedule(
     >>> s.times_us.tolist(), s.pins, s.periods_us.tolist()
     ([1000.0, 1250.0, 1500.0, 2000.0], ((3,), (0,), (1, 4), (2,)), [1000.0, 250.0, 250.0, 500.0])
     """
-    frame = _finite_scalar(frame_us, "frame_us", positive=True)
-    tick = _finite_scalar(tick_us, "tick_us", positive=True)
-    gap = _finite_scalar(min_gap_us, "min_gap_us")
-    if gap < 0:
-        raise ValueError(f"min_gap_us must be >= 0, got {min_gap_us!r}")
+    frame = positive(frame_us, "frame_us")
+    tick = positive(tick_us, "tick_us")
+    gap = non_negative(min_gap_us, "min_gap_us")
     lo, hi = _valid_range(valid_us, frame, tick, gap)
     p = _real(pulses_us, "pulses_us")
     if p.ndim != 1 or p.size == 0:
@@ -324,8 +318,8 @@ def _valid_range(valid_us: Any, frame: float, tick: float, gap: float) -> tuple[
         lo_value, hi_value = valid_us
     except (TypeError, ValueError) as exc:
         raise ValueError(f"valid_us must be two numbers (low, high), got {valid_us!r}") from exc
-    lo = _finite_scalar(lo_value, "valid_us[0]")
-    hi = _finite_scalar(hi_value, "valid_us[1]")
+    lo = real(lo_value, "valid_us[0]")
+    hi = real(hi_value, "valid_us[1]")
     if not (tick <= lo < hi <= frame - max(tick, gap)):
         raise ValueError(
             f"valid_us must satisfy tick_us <= low < high <= frame_us - max(tick_us, "

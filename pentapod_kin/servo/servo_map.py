@@ -10,7 +10,7 @@ import numpy as np
 
 from .._arrays import as_leg_batch, check_robot
 from ..robot import JOINT_NAMES, Robot
-from ._checks import real as _real
+from ._checks import real_array as _real
 from .calibration import _check_endpoints, pulse_us_from_servo_angle
 
 __all__ = ["ServoMap"]

@@ -7,9 +7,9 @@ from typing import Any
 
 import numpy as np
 
-from ._checks import finite_scalar as _finite_scalar
+from .._scalars import positive
 from ._checks import readonly as _readonly
-from ._checks import real as _real
+from ._checks import real_array as _real
 from .servo_map import ServoMap
 
 __all__ = ["SlewStep", "slew_limit", "slew_max_step"]
@@ -111,15 +111,13 @@ def slew_max_step(
     TypeError
         If ``servo_map`` is not a ServoMap.
     ValueError
-        If ``update_interval_s`` is not positive or ``speed_fraction`` is
-        outside (0, 1].
+        If ``update_interval_s`` is not a positive finite number or
+        ``speed_fraction`` is outside (0, 1] (bools are refused).
     """
     if not isinstance(servo_map, ServoMap):
         raise TypeError(f"servo_map must be a ServoMap, got {type(servo_map).__name__}")
-    dt = _finite_scalar(update_interval_s, "update_interval_s", positive=True)
-    fraction = _finite_scalar(speed_fraction, "speed_fraction", positive=True)
-    if fraction > 1:
-        raise ValueError(f"speed_fraction must be in (0, 1], got {speed_fraction!r}")
+    dt = positive(update_interval_s, "update_interval_s")
+    fraction = positive(speed_fraction, "speed_fraction", high=1.0)
     rad = servo_map.robot.servo_speed * fraction * dt
     us = rad * np.abs(servo_map._gain).ravel()
     if servo_map._joint_of_channel is not None:
