@@ -9,7 +9,7 @@ from typing import Any
 
 import numpy as np
 
-__all__ = ["readonly", "real_array"]
+__all__ = ["finite", "readonly", "real_array"]
 
 
 def real_array(value: Any, name: str) -> np.ndarray:
@@ -22,6 +22,13 @@ def real_array(value: Any, name: str) -> np.ndarray:
     if a.dtype.kind not in "iuf":
         raise TypeError(f"{name} must be real numbers, got dtype {a.dtype}")
     return a.astype(np.float64, copy=False)
+
+
+def finite(a: np.ndarray, name: str) -> np.ndarray:
+    """Return ``a``, or raise ValueError naming it if it holds NaN or an infinity."""
+    if not np.all(np.isfinite(a)):
+        raise ValueError(f"{name} must be finite, got {a.tolist()}")
+    return a
 
 
 def readonly(a: np.ndarray) -> np.ndarray:

@@ -8,8 +8,8 @@ from dataclasses import dataclass
 import numpy as np
 
 from .._scalars import non_negative, positive
-from ._checks import readonly as _readonly
-from .servo_map import ServoMap
+from ._checks import readonly
+from .servo_map import ServoMap, _check_servo_map
 
 __all__ = ["FU3_ANGLE_TOLERANCE", "TimingBudget", "timing_error_budget"]
 
@@ -89,8 +89,7 @@ def timing_error_budget(
     on top of half a tick of rounding. The chain term grows with the channel
     count: keep ``min_gap_us`` small (a few ticks) or FU3 is at risk.
     """
-    if not isinstance(servo_map, ServoMap):
-        raise TypeError(f"servo_map must be a ServoMap, got {type(servo_map).__name__}")
+    _check_servo_map(servo_map)
     tick = positive(tick_us, "tick_us")
     gap = non_negative(min_gap_us, "min_gap_us")
     merging_gap = max(math.ceil(gap / tick) - 1, 0)
@@ -105,5 +104,5 @@ def timing_error_budget(
         quantisation_us=quantisation,
         merge_us=merge,
         pulse_error_us=total,
-        angle_error_rad=_readonly(total / np.abs(servo_map._gain)),
+        angle_error_rad=readonly(total / servo_map._us_per_rad),
     )

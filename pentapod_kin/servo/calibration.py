@@ -7,7 +7,7 @@ from typing import Any
 
 import numpy as np
 
-from ._checks import real_array as _real
+from ._checks import finite, real_array
 
 __all__ = ["pulse_us_from_servo_angle", "servo_angle_from_pulse_us"]
 
@@ -23,6 +23,13 @@ def _check_endpoints(at_0_us: np.ndarray, at_180_us: np.ndarray) -> None:
             "at_180_us must be greater than at_0_us (reverse a servo with direction=-1), got "
             f"{at_0_us.tolist()} and {at_180_us.tolist()}"
         )
+
+
+def _endpoints(at_0_us: Any, at_180_us: Any) -> tuple[np.ndarray, np.ndarray]:
+    """``at_0_us`` and ``at_180_us`` as checked float64 arrays."""
+    lo, hi = real_array(at_0_us, "at_0_us"), real_array(at_180_us, "at_180_us")
+    _check_endpoints(lo, hi)
+    return lo, hi
 
 
 def pulse_us_from_servo_angle(
@@ -57,11 +64,9 @@ def pulse_us_from_servo_angle(
     >>> float(pulse_us_from_servo_angle(math.pi / 4))
     1250.0
     """
-    s = _real(angle, "angle")
-    lo, hi = _real(at_0_us, "at_0_us"), _real(at_180_us, "at_180_us")
-    _check_endpoints(lo, hi)
-    if not np.all(np.isfinite(s)):
-        raise ValueError(f"angle must be finite, got {s.tolist()}")
+    s = real_array(angle, "angle")
+    lo, hi = _endpoints(at_0_us, at_180_us)
+    finite(s, "angle")
     return lo + (hi - lo) * (s / math.pi)
 
 
@@ -87,9 +92,7 @@ def servo_angle_from_pulse_us(
     TypeError, ValueError
         As :func:`pulse_us_from_servo_angle`.
     """
-    p = _real(pulse_us, "pulse_us")
-    lo, hi = _real(at_0_us, "at_0_us"), _real(at_180_us, "at_180_us")
-    _check_endpoints(lo, hi)
-    if not np.all(np.isfinite(p)):
-        raise ValueError(f"pulse_us must be finite, got {p.tolist()}")
+    p = real_array(pulse_us, "pulse_us")
+    lo, hi = _endpoints(at_0_us, at_180_us)
+    finite(p, "pulse_us")
     return (p - lo) * (math.pi / (hi - lo))

@@ -8,8 +8,7 @@ from typing import Any
 import numpy as np
 
 from .._scalars import integer, non_negative, positive, real
-from ._checks import readonly as _readonly
-from ._checks import real_array as _real
+from ._checks import finite, readonly, real_array
 
 __all__ = ["InterruptTable", "Schedule", "timer_tick_us", "two_timer_schedule"]
 
@@ -150,9 +149,7 @@ class Schedule:
         TypeError, ValueError
             If ``t_us`` is not real numbers or not finite.
         """
-        t = _real(t_us, "t_us")
-        if not np.all(np.isfinite(t)):
-            raise ValueError(f"t_us must be finite, got {t.tolist()}")
+        t = finite(real_array(t_us, "t_us"), "t_us")
         return np.mod(t, self.frame_us)[..., None] < self.fall_us
 
     def interrupt_table(
@@ -207,9 +204,47 @@ class Schedule:
         return InterruptTable(
             tick_us=tick,
             frame_ticks=int(whole[-1]),
-            periods_ticks=_readonly(whole[:-1]),
-            pin_masks=_readonly(masks),
+            periods_ticks=readonly(whole[:-1]),
+            pin_masks=readonly(masks),
         )
+
+
+def _valid_range(valid_us: Any, frame: float, tick: float, gap: float) -> tuple[float, float]:
+    """``valid_us`` as ``(low, high)``, inside what the frame and tick allow."""
+    try:
+        lo_value, hi_value = valid_us
+    except (TypeError, ValueError) as exc:
+        raise ValueError(f"valid_us must be two numbers (low, high), got {valid_us!r}") from exc
+    lo = real(lo_value, "valid_us[0]")
+    hi = real(hi_value, "valid_us[1]")
+    if not (tick <= lo < hi <= frame - max(tick, gap)):
+        raise ValueError(
+            f"valid_us must satisfy tick_us <= low < high <= frame_us - max(tick_us, "
+            f"min_gap_us) = {frame - max(tick, gap):g}, got {valid_us!r} with tick_us={tick:g}"
+        )
+    return lo, hi
+
+
+def _events(
+    sorted_ticks: np.ndarray, tick: float, gap: float
+) -> tuple[np.ndarray, np.ndarray]:
+    """Group sorted pulse ticks into timer-2 events.
+
+    Returns each event's tick and the event of each sorted pulse. Distinct
+    ticks merge while closer than ``gap`` (single linkage in time); with
+    ``gap > tick`` a merged group falls at its middle, rounded down to the tick.
+    """
+    starts_event = np.empty(sorted_ticks.size, dtype=np.bool_)
+    starts_event[0] = True
+    np.greater_equal(sorted_ticks[1:] - sorted_ticks[:-1], max(1.0, gap / tick),
+                     out=starts_event[1:])
+    event_ticks = sorted_ticks[starts_event]
+    if gap > tick:
+        last_ticks = np.maximum.reduceat(sorted_ticks, starts_event.nonzero()[0])
+        event_ticks = np.floor(0.5 * (event_ticks + last_ticks))
+    event_sorted = starts_event.cumsum()
+    event_sorted -= 1
+    return event_ticks, event_sorted
 
 
 def two_timer_schedule(
@@ -266,11 +301,11 @@ def two_timer_schedule(
     tick = positive(tick_us, "tick_us")
     gap = non_negative(min_gap_us, "min_gap_us")
     lo, hi = _valid_range(valid_us, frame, tick, gap)
-    p = _real(pulses_us, "pulses_us")
+    p = real_array(pulses_us, "pulses_us")
     if p.ndim != 1 or p.size == 0:
         raise ValueError(f"pulses_us must be a non-empty 1-D array (n_channels,), got shape "
                          f"{p.shape}")
-    p = _readonly(p.copy())
+    p = readonly(p.copy())
 
     ticks = np.rint(p / tick)
     order = ticks.argsort(kind="stable")
@@ -281,18 +316,7 @@ def two_timer_schedule(
             f"pulses_us[{bad}] = {float(p[bad])!r} us is not finite or outside valid_us "
             f"[{lo:g}, {hi:g}] us"
         )
-    sorted_ticks = ticks[order]
-    starts_event = np.empty(p.size, dtype=np.bool_)
-    starts_event[0] = True
-    # distinct ticks merge while closer than min_gap: single linkage in time
-    np.greater_equal(sorted_ticks[1:] - sorted_ticks[:-1], max(1.0, gap / tick),
-                     out=starts_event[1:])
-    event_ticks = sorted_ticks[starts_event]
-    if gap > tick:
-        last_ticks = np.maximum.reduceat(sorted_ticks, starts_event.nonzero()[0])
-        event_ticks = np.floor(0.5 * (event_ticks + last_ticks))
-    event_sorted = starts_event.cumsum()
-    event_sorted -= 1
+    event_ticks, event_sorted = _events(ticks[order], tick, gap)
     event_of_channel = np.empty(p.size, dtype=np.intp)
     event_of_channel[order] = event_sorted
     times = event_ticks * tick
@@ -302,27 +326,12 @@ def two_timer_schedule(
     periods[1:] *= tick
     return Schedule(
         pulses_us=p,
-        fall_us=_readonly(times[event_of_channel]),
-        event_of_channel=_readonly(event_of_channel),
-        times_us=_readonly(times),
-        periods_us=_readonly(periods),
+        fall_us=readonly(times[event_of_channel]),
+        event_of_channel=readonly(event_of_channel),
+        times_us=readonly(times),
+        periods_us=readonly(periods),
         idle_us=frame - float(times[-1]),
         frame_us=frame,
         tick_us=tick,
         min_gap_us=gap,
     )
-
-
-def _valid_range(valid_us: Any, frame: float, tick: float, gap: float) -> tuple[float, float]:
-    try:
-        lo_value, hi_value = valid_us
-    except (TypeError, ValueError) as exc:
-        raise ValueError(f"valid_us must be two numbers (low, high), got {valid_us!r}") from exc
-    lo = real(lo_value, "valid_us[0]")
-    hi = real(hi_value, "valid_us[1]")
-    if not (tick <= lo < hi <= frame - max(tick, gap)):
-        raise ValueError(
-            f"valid_us must satisfy tick_us <= low < high <= frame_us - max(tick_us, "
-            f"min_gap_us) = {frame - max(tick, gap):g}, got {valid_us!r} with tick_us={tick:g}"
-        )
-    return lo, hi

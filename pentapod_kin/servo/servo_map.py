@@ -10,7 +10,7 @@ import numpy as np
 
 from .._arrays import as_leg_batch, check_robot
 from ..robot import JOINT_NAMES, Robot
-from ._checks import real_array as _real
+from ._checks import finite, readonly, real_array
 from .calibration import _check_endpoints, pulse_us_from_servo_angle
 
 __all__ = ["ServoMap"]
@@ -19,6 +19,45 @@ __all__ = ["ServoMap"]
 #: range: round-off of the affine calibration, far below any timer tick.
 _EDGE_SLACK_US = 1e-9
 
+#: Constructor arguments after ``robot``: what to_dict writes and from_dict reads.
+_SERVO_FIELDS = (
+    "channels",
+    "offsets",
+    "directions",
+    "at_0_us",
+    "at_180_us",
+    "trim_us",
+    "pulse_range_us",
+)
+
+
+def _servo_name(leg: int, joint: int) -> str:
+    """How a message names one servo: ``leg 2 joint alpha``."""
+    return f"leg {leg} joint {JOINT_NAMES[joint]}"
+
+
+def _first(mask: np.ndarray) -> tuple[int, ...]:
+    """Index of the first True in ``mask``, as Python ints."""
+    return tuple(int(i) for i in np.argwhere(mask)[0])
+
+
+def _channels(channels: Any, n_legs: int) -> np.ndarray:
+    """Return the ``(n_legs, 3)`` channel permutation, read-only int64; leg-major if None."""
+    shape = (n_legs, 3)
+    if channels is None:
+        c = np.arange(3 * n_legs).reshape(shape)
+    else:
+        c = np.asarray(channels)
+        if c.dtype.kind not in "iu":
+            raise TypeError(f"channels must be integers, got dtype {c.dtype}")
+        if c.shape != shape:
+            raise ValueError(f"channels must have shape {shape}, got shape {c.shape}")
+        if not np.array_equal(np.sort(c.ravel()), np.arange(c.size)):
+            raise ValueError(
+                f"channels must use each of 0..{c.size - 1} exactly once, got {c.tolist()}"
+            )
+    return readonly(c.astype(np.int64))
+
 
 def _per_servo(value: Any, name: str, n_legs: int, tail: tuple[int, ...] = ()) -> np.ndarray:
     """Return a per-servo parameter as a read-only ``(n_legs, 3, *tail)`` float64 array.
@@ -26,21 +65,51 @@ def _per_servo(value: Any, name: str, n_legs: int, tail: tuple[int, ...] = ()) -
     Accepted shapes: ``tail`` (the same for every servo), ``(3, *tail)`` (per
     joint, the same for every leg) and ``(n_legs, 3, *tail)``.
     """
-    a = _real(value, name)
+    a = real_array(value, name)
     full = (n_legs, 3, *tail)
     if a.shape not in (tail, (3, *tail), full):
         raise ValueError(
             f"{name} must have shape {tail or '()'}, {(3, *tail)} or {full}, got shape {a.shape}"
         )
-    if not np.all(np.isfinite(a)):
-        raise ValueError(f"{name} must be finite, got {a.tolist()}")
-    a = np.array(np.broadcast_to(a, full), dtype=np.float64)
-    a.flags.writeable = False
-    return a
+    finite(a, name)
+    return readonly(np.array(np.broadcast_to(a, full), dtype=np.float64))
 
 
-def _servo_name(leg: int, joint: int) -> str:
-    return f"leg {leg} joint {JOINT_NAMES[joint]}"
+def _directions(value: Any, n_legs: int) -> np.ndarray:
+    """Per-servo directions, each +1 or -1 (+1 if None)."""
+    directions = _per_servo(1.0 if value is None else value, "directions", n_legs)
+    if not np.all(np.abs(directions) == 1.0):
+        raise ValueError(f"directions must be +1 or -1, got {directions.tolist()}")
+    return directions
+
+
+def _pulse_range(value: Any, n_legs: int) -> np.ndarray:
+    """Per-servo ``[low, high]`` pulse ranges, ``0 < low < high``."""
+    pulse_range = _per_servo(value, "pulse_range_us", n_legs, (2,))
+    if np.any(pulse_range[..., 0] >= pulse_range[..., 1]) or np.any(pulse_range <= 0):
+        raise ValueError(
+            f"pulse_range_us must be [low, high] with 0 < low < high, got {pulse_range.tolist()}"
+        )
+    return pulse_range
+
+
+def _check_limits_fit(
+    limits: np.ndarray, gain: np.ndarray, bias: np.ndarray, pulse_range: np.ndarray
+) -> None:
+    """Raise ValueError naming the first servo whose joint limits map outside its pulse range."""
+    ends = np.sort(gain[..., None] * limits + bias[..., None], axis=-1)
+    outside = (ends[..., 0] < pulse_range[..., 0] - _EDGE_SLACK_US) | (
+        ends[..., 1] > pulse_range[..., 1] + _EDGE_SLACK_US
+    )
+    if outside.any():
+        leg, joint = _first(outside)
+        raise ValueError(
+            f"{_servo_name(leg, joint)}: its joint limits "
+            f"{np.round(limits[leg, joint], 6).tolist()} rad map to pulses "
+            f"{np.round(ends[leg, joint], 3).tolist()} us, outside its pulse range "
+            f"{pulse_range[leg, joint].tolist()} us; change offsets, trim_us or "
+            "pulse_range_us"
+        )
 
 
 class ServoMap:
@@ -95,23 +164,8 @@ class ServoMap:
     (15,)
     """
 
-    __slots__ = (
-        "robot",
-        "channels",
-        "offsets",
-        "directions",
-        "at_0_us",
-        "at_180_us",
-        "trim_us",
-        "pulse_range_us",
-        "_gain",
-        "_bias",
-        "_lo",
-        "_hi",
-        "_pulse_lo",
-        "_pulse_hi",
-        "_joint_of_channel",
-    )
+    __slots__ = ("robot", *_SERVO_FIELDS, "_gain", "_bias", "_lo", "_hi", "_pulse_lo",
+                 "_pulse_hi", "_joint_of_channel")
 
     def __init__(
         self,
@@ -127,9 +181,7 @@ class ServoMap:
         check_robot(robot)
         n = robot.n_legs
         channels = _channels(channels, n)
-        directions = _per_servo(1.0 if directions is None else directions, "directions", n)
-        if not np.all(np.abs(directions) == 1.0):
-            raise ValueError(f"directions must be +1 or -1, got {directions.tolist()}")
+        directions = _directions(directions, n)
         limits = robot.joint_limits
         if offsets is None:
             offsets = math.pi / 2 - directions * limits.mean(axis=-1)
@@ -138,28 +190,10 @@ class ServoMap:
         at_180 = _per_servo(at_180_us, "at_180_us", n)
         _check_endpoints(at_0, at_180)
         trim = _per_servo(trim_us, "trim_us", n)
-        pulse_range = _per_servo(pulse_range_us, "pulse_range_us", n, (2,))
-        if np.any(pulse_range[..., 0] >= pulse_range[..., 1]) or np.any(pulse_range <= 0):
-            raise ValueError(
-                f"pulse_range_us must be [low, high] with 0 < low < high, got "
-                f"{pulse_range.tolist()}"
-            )
-
+        pulse_range = _pulse_range(pulse_range_us, n)
         gain = directions * (at_180 - at_0) / math.pi
         bias = pulse_us_from_servo_angle(offsets, at_0, at_180) + trim
-        ends = np.sort(gain[..., None] * limits + bias[..., None], axis=-1)
-        outside = (ends[..., 0] < pulse_range[..., 0] - _EDGE_SLACK_US) | (
-            ends[..., 1] > pulse_range[..., 1] + _EDGE_SLACK_US
-        )
-        if outside.any():
-            leg, joint = np.argwhere(outside)[0]
-            raise ValueError(
-                f"{_servo_name(leg, joint)}: its joint limits "
-                f"{np.round(limits[leg, joint], 6).tolist()} rad map to pulses "
-                f"{np.round(ends[leg, joint], 3).tolist()} us, outside its pulse range "
-                f"{pulse_range[leg, joint].tolist()} us; change offsets, trim_us or "
-                "pulse_range_us"
-            )
+        _check_limits_fit(limits, gain, bias, pulse_range)
 
         set_ = object.__setattr__
         set_(self, "robot", robot)
@@ -225,7 +259,7 @@ class ServoMap:
         ok = self._in_limits(a)
         if ok.all():
             return
-        where = tuple(int(i) for i in np.argwhere(~ok)[0])
+        where = _first(~ok)
         leg, joint = where[-2:]
         value = float(a[where])
         at = f"angles[{', '.join(map(str, where[:-2]))}] " if len(where) > 2 else ""
@@ -285,11 +319,19 @@ class ServoMap:
         TypeError, ValueError
             As :meth:`pulses_us`.
         """
-        p = self.pulses_us(angles)
-        flat = p.reshape(*p.shape[:-2], self.n_channels)
+        return self._in_channel_order(self.pulses_us(angles))
+
+    def _in_channel_order(self, per_joint: np.ndarray) -> np.ndarray:
+        """``(..., n_legs, 3)`` values per joint as ``(..., n_channels)`` in channel order."""
+        flat = per_joint.reshape(*per_joint.shape[:-2], self.n_channels)
         if self._joint_of_channel is None:
             return flat
         return flat[..., self._joint_of_channel]
+
+    @property
+    def _us_per_rad(self) -> np.ndarray:
+        """Pulse change per radian of joint angle of each servo, ``(n_legs, 3)``, > 0."""
+        return np.abs(self._gain)
 
     def angles_from_pulses_us(self, pulses_us: Any) -> np.ndarray:
         """Joint angles that the servos' pulse widths set: the inverse of :meth:`pulses_us`.
@@ -314,10 +356,9 @@ class ServoMap:
             If ``pulses_us`` is not real numbers.
         """
         p = as_leg_batch(pulses_us, self.robot.n_legs, "pulses_us")
-        lo, hi = self.pulse_range_us[..., 0], self.pulse_range_us[..., 1]
-        ok = (p >= lo) & (p <= hi)
+        ok = (p >= self._pulse_lo) & (p <= self._pulse_hi)
         if not ok.all():
-            where = tuple(int(i) for i in np.argwhere(~ok)[0])
+            where = _first(~ok)
             leg, joint = where[-2:]
             raise ValueError(
                 f"pulses_us{list(where)} ({_servo_name(leg, joint)}) = {float(p[where])!r} us "
@@ -334,16 +375,8 @@ class ServoMap:
             ``robot`` (:meth:`Robot.to_dict`) and every constructor argument,
             arrays as nested lists.
         """
-        return {
-            "robot": self.robot.to_dict(),
-            "channels": self.channels.tolist(),
-            "offsets": self.offsets.tolist(),
-            "directions": self.directions.tolist(),
-            "at_0_us": self.at_0_us.tolist(),
-            "at_180_us": self.at_180_us.tolist(),
-            "trim_us": self.trim_us.tolist(),
-            "pulse_range_us": self.pulse_range_us.tolist(),
-        }
+        fields = {name: getattr(self, name).tolist() for name in _SERVO_FIELDS}
+        return {"robot": self.robot.to_dict(), **fields}
 
     @classmethod
     def from_dict(cls, data: Mapping[str, Any]) -> ServoMap:
@@ -376,31 +409,8 @@ class ServoMap:
         return cls(Robot.from_dict(data["robot"]), **fields)
 
 
-_SERVO_FIELDS = (
-    "channels",
-    "offsets",
-    "directions",
-    "at_0_us",
-    "at_180_us",
-    "trim_us",
-    "pulse_range_us",
-)
-
-
-def _channels(channels: Any, n_legs: int) -> np.ndarray:
-    shape = (n_legs, 3)
-    if channels is None:
-        c = np.arange(3 * n_legs).reshape(shape)
-    else:
-        c = np.asarray(channels)
-        if c.dtype.kind not in "iu":
-            raise TypeError(f"channels must be integers, got dtype {c.dtype}")
-        if c.shape != shape:
-            raise ValueError(f"channels must have shape {shape}, got shape {c.shape}")
-        if not np.array_equal(np.sort(c.ravel()), np.arange(c.size)):
-            raise ValueError(
-                f"channels must use each of 0..{c.size - 1} exactly once, got {c.tolist()}"
-            )
-    c = c.astype(np.int64)
-    c.flags.writeable = False
-    return c
+def _check_servo_map(value: Any) -> ServoMap:
+    """Raise TypeError unless ``value`` is a :class:`ServoMap`."""
+    if not isinstance(value, ServoMap):
+        raise TypeError(f"servo_map must be a ServoMap, got {type(value).__name__}")
+    return value

@@ -8,9 +8,8 @@ from typing import Any
 import numpy as np
 
 from .._scalars import positive
-from ._checks import readonly as _readonly
-from ._checks import real_array as _real
-from .servo_map import ServoMap
+from ._checks import finite, readonly, real_array
+from .servo_map import ServoMap, _check_servo_map
 
 __all__ = ["SlewStep", "slew_limit", "slew_max_step"]
 
@@ -49,9 +48,8 @@ def slew_limit(previous: Any, target: Any, max_step: Any) -> np.ndarray:
     TypeError
         If an argument is not real numbers.
     """
-    prev, goal, step = _real(previous, "previous"), _real(target, "target"), _real(
-        max_step, "max_step"
-    )
+    prev, goal = real_array(previous, "previous"), real_array(target, "target")
+    step = real_array(max_step, "max_step")
     if prev.shape != goal.shape:
         raise ValueError(f"previous and target must have the same shape, got {prev.shape} and "
                          f"{goal.shape}")
@@ -59,8 +57,7 @@ def slew_limit(previous: Any, target: Any, max_step: Any) -> np.ndarray:
         raise ValueError(f"max_step of shape {step.shape} does not broadcast to shape "
                          f"{prev.shape}")
     for name, a in (("previous", prev), ("target", goal), ("max_step", step)):
-        if not np.isfinite(a).all():
-            raise ValueError(f"{name} must be finite, got {a.tolist()}")
+        finite(a, name)
     if (step < 0).any():
         raise ValueError(f"max_step must be >= 0, got {step.tolist()}")
     change = goal - prev
@@ -114,12 +111,9 @@ def slew_max_step(
         If ``update_interval_s`` is not a positive finite number or
         ``speed_fraction`` is outside (0, 1] (bools are refused).
     """
-    if not isinstance(servo_map, ServoMap):
-        raise TypeError(f"servo_map must be a ServoMap, got {type(servo_map).__name__}")
+    _check_servo_map(servo_map)
     dt = positive(update_interval_s, "update_interval_s")
     fraction = positive(speed_fraction, "speed_fraction", high=1.0)
     rad = servo_map.robot.servo_speed * fraction * dt
-    us = rad * np.abs(servo_map._gain).ravel()
-    if servo_map._joint_of_channel is not None:
-        us = us[servo_map._joint_of_channel]
-    return SlewStep(rad=rad, us=_readonly(us))
+    us = servo_map._in_channel_order(rad * servo_map._us_per_rad)
+    return SlewStep(rad=rad, us=readonly(us))
