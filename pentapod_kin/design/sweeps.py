@@ -1,0 +1,209 @@
+"""Sweeps over a grid of designs, in-process or on Dask, and their Pareto front.
+
+A sweep varies fields of a base :class:`~pentapod_kin.Robot` over a grid and
+measures each design with :func:`~pentapod_kin.design.design_metrics`. On
+Dask, chunks of designs go to the workers through :func:`_evaluate`, a
+module-level function so that it pickles by reference.
+"""
+
+from __future__ import annotations
+
+import itertools
+import sys
+import time
+from collections.abc import Mapping, Sequence
+from typing import Any, TextIO
+
+import numpy as np
+
+from .._arrays import check_robot
+from ..robot import Robot
+from .metrics import (
+    DEFAULT_DT,
+    DEFAULT_DURATION,
+    DEFAULT_HEADINGS,
+    DEFAULT_SPEEDS,
+    _headings,
+    design_metrics,
+)
+from .results import _DTYPE, METRIC_FIELDS, SWEEP_FIELDS
+
+__all__ = ["pareto_front", "sweep"]
+
+
+def _grid(axes: Mapping[str, Any]) -> list[dict[str, float]]:
+    unknown = set(axes) - set(SWEEP_FIELDS)
+    if unknown:
+        raise ValueError(f"cannot sweep {sorted(unknown)}; sweepable fields: {list(SWEEP_FIELDS)}")
+    values = []
+    for name in SWEEP_FIELDS:
+        if name not in axes:
+            continue
+        v = np.asarray(axes[name], dtype=np.float64)
+        if v.ndim != 1 or v.size == 0 or not (np.isfinite(v).all() and (v > 0).all()):
+            raise ValueError(f"{name} must be a non-empty 1-D array of positive finite values, "
+                             f"got {np.asarray(axes[name]).tolist()!r:.80}")
+        values.append((name, v.tolist()))
+    names = [name for name, _ in values]
+    return [dict(zip(names, combo, strict=True))
+            for combo in itertools.product(*(v for _, v in values))]
+
+
+def _evaluate(base: Robot, changes: Sequence[Mapping[str, float]],
+              options: Mapping[str, Any]) -> np.ndarray:
+    """Evaluate the designs ``base.replace(**c)``; one the Robot refuses is infeasible."""
+    out = np.zeros(len(changes), dtype=_DTYPE)
+    for i, change in enumerate(changes):
+        try:
+            robot = base.replace(**change)
+        except ValueError:
+            for name in SWEEP_FIELDS:
+                out[name][i] = change.get(name, getattr(base, name))
+            if "stand_height" not in change:
+                out["stand_height"][i] = np.nan  # no stance exists to be chosen
+            for name in METRIC_FIELDS[1:]:
+                out[name][i] = np.nan
+            continue
+        out[i] = design_metrics(robot, **options)
+    return out
+
+
+class _ProgressBar:
+    """A one-line text progress bar on a stream (no dependency)."""
+
+    def __init__(self, total: int, stream: TextIO, width: int = 30) -> None:
+        self.total, self.stream, self.width = total, stream, width
+        self.done = 0
+        self.start = time.perf_counter()
+        self.update(0)
+
+    def update(self, n: int) -> None:
+        self.done += n
+        filled = round(self.width * self.done / max(self.total, 1))
+        elapsed = time.perf_counter() - self.start
+        rate = self.done / elapsed if elapsed > 0 else 0.0
+        self.stream.write(f"\rsweep [{'#' * filled}{'.' * (self.width - filled)}] "
+                          f"{self.done}/{self.total} designs, {rate:.2f}/s")
+        if self.done >= self.total:
+            self.stream.write("\n")
+        self.stream.flush()
+
+
+def sweep(
+    base: Robot | None = None,
+    *,
+    axes: Mapping[str, Any],
+    headings: Any = DEFAULT_HEADINGS,
+    speeds: Any = DEFAULT_SPEEDS,
+    duration: float = DEFAULT_DURATION,
+    dt: float = DEFAULT_DT,
+    progress: bool | TextIO = False,
+    client: Any = None,
+    chunk_size: int = 4,
+) -> np.ndarray:
+    """Metrics of every design on a grid, in-process or chunked on Dask.
+
+    Parameters
+    ----------
+    base : Robot, optional
+        The design the grid varies; default ``Robot()``.
+    axes : mapping of str to array-like
+        Values of each swept field (a subset of :data:`SWEEP_FIELDS`), 1-D and
+        positive; the grid is their Cartesian product, the last field in
+        :data:`SWEEP_FIELDS` order varying fastest. A field not swept keeps the
+        base's value, except the stance: without ``stand_height`` each design
+        gets the standing height and neutral feet :class:`~pentapod_kin.Robot`
+        chooses for its lengths (the base's are dropped, see
+        :meth:`~pentapod_kin.Robot.replace`).
+    headings, speeds, duration, dt
+        As :func:`design_metrics`.
+    progress : bool or text stream, default False
+        Draw a progress bar on stderr (True) or on the given stream.
+    client : dask.distributed.Client, optional
+        Evaluate chunks of designs on this client's workers instead of here.
+        The results are the same numbers, in the same order.
+    chunk_size : int, default 4
+        Designs per task on Dask (and per progress update).
+
+    Returns
+    -------
+    results : ndarray, shape (n_designs,), structured
+        One :func:`design_metrics` record per design. A design the
+        :class:`~pentapod_kin.Robot` refuses (no stance reachable) has
+        ``feasible`` False and NaN metrics. Save it with :func:`save_csv`.
+
+    Raises
+    ------
+    ValueError
+        If an axis is unknown, empty, not 1-D or not positive, or
+        ``chunk_size`` is not a positive integer.
+
+    Notes
+    -----
+    The kernels take one robot's constants per call, so the work is batched
+    over the poses, headings and rays of a design and looped over designs;
+    Dask spreads the designs over workers. Each design is computed on its own
+    by the same code either way, so the two paths agree exactly.
+
+    Examples
+    --------
+    >>> from pentapod_kin.design import sweep
+    >>> results = sweep(axes={"femur": [0.07, 0.08]}, headings=[0.0], duration=1.0)
+    >>> results["max_speed"].shape
+    (2,)
+    """
+    base = Robot() if base is None else check_robot(base)
+    if isinstance(chunk_size, bool) or not isinstance(chunk_size, int) or chunk_size < 1:
+        raise ValueError(f"chunk_size must be a positive integer, got {chunk_size!r}")
+    options = {"headings": _headings(headings).tolist(),
+               "speeds": np.asarray(speeds, dtype=np.float64).tolist(),
+               "duration": duration, "dt": dt}
+    designs = _grid(axes)
+    chunks = [designs[i:i + chunk_size] for i in range(0, len(designs), chunk_size)]
+    bar = None
+    if progress:
+        bar = _ProgressBar(len(designs), sys.stderr if progress is True else progress)
+    if client is None:
+        parts = []
+        for chunk in chunks:
+            parts.append(_evaluate(base, chunk, options))
+            if bar is not None:
+                bar.update(len(chunk))
+    else:
+        from distributed import as_completed
+
+        futures = client.map(_evaluate, [base] * len(chunks), chunks, [options] * len(chunks))
+        for future in as_completed(futures):
+            if bar is not None:
+                bar.update(len(future.result()))
+        parts = client.gather(futures)
+    if not parts:
+        return np.zeros(0, dtype=_DTYPE)
+    return np.concatenate(parts)
+
+
+def pareto_front(speed: Any, torque: Any) -> np.ndarray:
+    """Designs no other design beats on both speed (higher) and torque (lower).
+
+    Parameters
+    ----------
+    speed, torque : array-like, shape (n,)
+        Maximum speed and peak torque of each design; NaN rows are never on
+        the front.
+
+    Returns
+    -------
+    on_front : ndarray of bool, shape (n,)
+        True for a design that no other is at least as fast as with at most
+        its torque and strictly better in one of the two.
+    """
+    v = np.asarray(speed, dtype=np.float64)
+    t = np.asarray(torque, dtype=np.float64)
+    if v.ndim != 1 or v.shape != t.shape:
+        raise ValueError(f"speed and torque must be 1-D of one length, got shapes "
+                         f"{v.shape} and {t.shape}")
+    valid = np.isfinite(v) & np.isfinite(t)
+    at_least = (v[None, :] >= v[:, None]) & (t[None, :] <= t[:, None])
+    better = (v[None, :] > v[:, None]) | (t[None, :] < t[:, None])
+    dominated = (at_least & better & valid[None, :]).any(axis=1)
+    return valid & ~dominated
