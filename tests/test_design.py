@@ -25,7 +25,7 @@ STATICS_TOLERANCE = 1e-9
 #: Workspace area against a dense 2-D grid count, relative.
 AREA_TOLERANCE = 0.01
 
-#: The design metrics' speed against an independent measurement, relative (issue 9).
+#: The design metrics' speed against an independent measurement, relative.
 SPEED_TOLERANCE = 0.10
 
 ROBOT = pk.Robot()
@@ -275,8 +275,31 @@ def test_sweep_rejects_bad_axes():
         design.sweep(axes={"n_legs": [5]})
     with pytest.raises(ValueError, match="femur must be a non-empty 1-D array of positive"):
         design.sweep(axes={"femur": [0.07, -0.01]})
-    with pytest.raises(ValueError, match="chunk_size must be a positive integer, got 0"):
+    with pytest.raises(ValueError, match=r"chunk_size must be an integer in \[1, inf\], got 0"):
         design.sweep(axes={"femur": [0.07]}, chunk_size=0)
+
+
+@pytest.mark.parametrize(("call", "message"), [
+    (lambda: design.sweep(axes={"femur": [0.07]}, chunk_size=True),
+     "chunk_size must be an integer, got True"),
+    (lambda: design.design_metrics(ROBOT, duration=0),
+     "duration must be a positive finite number, got 0"),
+    (lambda: design.sweep(axes={"femur": [0.07]}, dt=np.nan),
+     "dt must be a finite number, got nan"),
+    (lambda: design.walk(ROBOT, 0.0, 0.1, dt=True),
+     "dt must be a real number, not a bool, got True"),
+    (lambda: design.walk(ROBOT, np.inf, 0.1), "heading must be a finite number, got inf"),
+    (lambda: design.workspace_area(ROBOT, step=-1e-3),
+     r"step must be a positive finite number, got -0.001"),
+    (lambda: design.max_sustained_speed(ROBOT, 0.0, speeds=[0.2, 0.1]),
+     r"speeds must be a non-empty 1-D ascending array of positive finite m/s, got \[0.2, 0.1\]"),
+    (lambda: design.stride_per_heading(ROBOT, []),
+     r"headings must be a non-empty 1-D array of finite radians, got \[\]"),
+])
+def test_options_are_checked_before_any_walk(call, message):
+    # a zero duration used to walk two ticks and report a speed; a bool is never a number
+    with pytest.raises(ValueError, match=message):
+        call()
 
 
 def test_sweep_draws_a_progress_bar(capsys):

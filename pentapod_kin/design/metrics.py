@@ -8,16 +8,20 @@ design into one record of a sweep (:mod:`pentapod_kin.design.results`).
 from __future__ import annotations
 
 import math
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
 from .._arrays import check_robot
+from .._scalars import positive, real
 from ..kinematics import in_workspace
 from ..robot import Robot
 from ..workspace import boundary_distance
 from .results import _DTYPE, SWEEP_FIELDS
 from .statics import stance_torques
+
+if TYPE_CHECKING:
+    from ..gait import Trajectory
 
 __all__ = [
     "AREA_STEP",
@@ -65,6 +69,58 @@ DEFAULT_DT = 0.01
 AREA_STEP = 2e-4
 
 
+def _vector(values: Any, name: str, unit: str, *, positive_values: bool = False,
+            ascending: bool = False) -> np.ndarray:
+    """``values`` as a non-empty 1-D float64 array of finite values.
+
+    The one check of the array options (headings, speed ramps, swept axes):
+    ``positive_values`` and ``ascending`` add their conditions, ``unit`` names the
+    values in the message. Raises ValueError naming the option and the value.
+    """
+    try:
+        v = np.asarray(values, dtype=np.float64)
+    except ValueError:  # ragged, or strings
+        v = np.empty((0, 0))
+    ok = v.ndim == 1 and v.size > 0 and bool(np.isfinite(v).all())
+    if ok and positive_values:
+        ok = bool((v > 0).all())
+    if ok and ascending:
+        ok = bool((np.diff(v) > 0).all())
+    if not ok:
+        order = "ascending " if ascending else ""
+        sign = "positive " if positive_values else ""
+        shown = values.tolist() if isinstance(values, np.ndarray) else values
+        raise ValueError(f"{name} must be a non-empty 1-D {order}array of {sign}finite {unit}, "
+                         f"got {shown!r:.80}")
+    return v
+
+
+def _speed_ramp(speeds: Any) -> np.ndarray:
+    """``speeds`` checked as a ramp of commands: ascending, positive, m/s."""
+    return _vector(speeds, "speeds", "m/s", positive_values=True, ascending=True)
+
+
+def _walk_options(headings: Any, speeds: Any, duration: Any, dt: Any) -> dict[str, Any]:
+    """Check the walking options of :func:`design_metrics`; return them as plain values.
+
+    Returns
+    -------
+    dict
+        ``headings`` and ``speeds`` as lists of floats, ``duration`` and
+        ``dt`` as floats: the keyword arguments of :func:`design_metrics`, in
+        a form that pickles small (a sweep sends it with every task).
+
+    Raises
+    ------
+    ValueError
+        Naming the option that is malformed, as :func:`design_metrics`.
+    """
+    return {"headings": _vector(headings, "headings", "radians").tolist(),
+            "speeds": _speed_ramp(speeds).tolist(),
+            "duration": positive(duration, "duration"),
+            "dt": positive(dt, "dt")}
+
+
 def workspace_area(robot: Robot, step: float = AREA_STEP) -> np.ndarray:
     """Area of each leg's workspace on the ground when standing.
 
@@ -88,10 +144,16 @@ def workspace_area(robot: Robot, step: float = AREA_STEP) -> np.ndarray:
     ``area = (theta_hi - theta_lo) * integral of r over the reachable r``. The
     integral samples the workspace check along each leg's middle coxa
     direction (midpoint rule).
+
+    Raises
+    ------
+    TypeError
+        If ``robot`` is not a :class:`~pentapod_kin.Robot`.
+    ValueError
+        If ``step`` is not a positive finite number.
     """
     check_robot(robot)
-    if not (isinstance(step, (int, float)) and math.isfinite(step) and step > 0):
-        raise ValueError(f"step must be a positive finite number of metres, got {step!r}")
+    step = positive(step, "step")
     reach = robot.coxa + robot.femur + robot.tibia
     radii = (np.arange(math.ceil(reach / step)) + 0.5) * step
     limits = robot.joint_limits[:, 0]
@@ -108,14 +170,6 @@ def workspace_area(robot: Robot, step: float = AREA_STEP) -> np.ndarray:
 
 def _unit(headings: np.ndarray) -> np.ndarray:
     return np.stack([np.cos(headings), np.sin(headings)], axis=-1)
-
-
-def _headings(headings: Any) -> np.ndarray:
-    h = np.asarray(headings, dtype=np.float64)
-    if h.ndim != 1 or h.size == 0 or not np.isfinite(h).all():
-        raise ValueError(f"headings must be a non-empty 1-D array of finite radians, got "
-                         f"shape {h.shape}")
-    return h
 
 
 def stride_per_heading(robot: Robot, headings: Any) -> np.ndarray:
@@ -135,9 +189,16 @@ def stride_per_heading(robot: Robot, headings: Any) -> np.ndarray:
         (:func:`~pentapod_kin.workspace.boundary_distance` forwards plus
         backwards), metres. A stance foot cannot sweep more than this in one
         step without a foothold away from neutral.
+
+    Raises
+    ------
+    TypeError
+        If ``robot`` is not a :class:`~pentapod_kin.Robot`.
+    ValueError
+        If ``headings`` is not a non-empty 1-D array of finite radians.
     """
     check_robot(robot)
-    h = _headings(headings)
+    h = _vector(headings, "headings", "radians")
     u = np.broadcast_to(_unit(h)[:, None, :], (h.size, robot.n_legs, 2))
     ahead = boundary_distance(robot, robot.neutral_feet, u)
     behind = boundary_distance(robot, robot.neutral_feet, -u)
@@ -145,7 +206,7 @@ def stride_per_heading(robot: Robot, headings: Any) -> np.ndarray:
 
 
 def walk(robot: Robot, heading: float, speed: float, duration: float = DEFAULT_DURATION,
-         dt: float = DEFAULT_DT) -> Any:
+         dt: float = DEFAULT_DT) -> Trajectory:
     """Simulate a straight walk from the standing pose at a commanded speed.
 
     Parameters
@@ -165,15 +226,23 @@ def walk(robot: Robot, heading: float, speed: float, duration: float = DEFAULT_D
     -------
     pentapod_kin.gait.Trajectory
         The walk of :func:`pentapod_kin.gait.simulate`.
+
+    Raises
+    ------
+    ValueError
+        If ``heading`` or ``speed`` is not a finite number, or ``duration`` or
+        ``dt`` not a positive one.
     """
     from ..gait import simulate
 
+    heading, speed = real(heading, "heading"), real(speed, "speed")
+    duration, dt = positive(duration, "duration"), positive(dt, "dt")
     ticks = max(2, round(duration / dt))
     command = np.array([speed * math.cos(heading), speed * math.sin(heading), 0.0])
     return simulate(robot, np.tile(command, (ticks, 1)), dt)
 
 
-def sustained_speed(trajectory: Any, heading: float) -> float:
+def sustained_speed(trajectory: Trajectory, heading: float) -> float:
     """Mean speed along ``heading`` over the second half of a walk, m/s.
 
     Parameters
@@ -189,7 +258,13 @@ def sustained_speed(trajectory: Any, heading: float) -> float:
         Body displacement along ``heading`` from the middle row to the last,
         divided by the time between them: the start-up transient is left out,
         several step cycles are averaged.
+
+    Raises
+    ------
+    ValueError
+        If ``heading`` is not a finite number.
     """
+    heading = real(heading, "heading")
     half = trajectory.t.size // 2
     moved = trajectory.body[-1, :2] - trajectory.body[half, :2]
     elapsed = trajectory.t[-1] - trajectory.t[half]
@@ -202,7 +277,7 @@ def max_sustained_speed(
     speeds: Any = DEFAULT_SPEEDS,
     duration: float = DEFAULT_DURATION,
     dt: float = DEFAULT_DT,
-) -> tuple[float, list[Any]]:
+) -> tuple[float, list[Trajectory]]:
     """Top speed the planner sustains in one heading, by a ramp of commands.
 
     Parameters
@@ -232,13 +307,14 @@ def max_sustained_speed(
     walks the commands in order and stops after ``RAMP_PATIENCE`` commands in
     a row that neither sustain their command (``SUSTAINED_FRACTION`` of it)
     nor raise the best speed by ``RAMP_GAIN``: the level has been reached.
+
+    Raises
+    ------
+    ValueError
+        If ``speeds`` is not a non-empty ascending 1-D array of positive
+        finite values, or as :func:`walk` for the other options.
     """
-    commands = np.asarray(speeds, dtype=np.float64)
-    if commands.ndim != 1 or commands.size == 0 or not (
-        np.isfinite(commands).all() and (commands > 0).all() and (np.diff(commands) > 0).all()
-    ):
-        raise ValueError(f"speeds must be a non-empty 1-D ascending array of positive m/s, "
-                         f"got {np.asarray(speeds).tolist()!r:.80}")
+    commands = _speed_ramp(speeds)
     best, stalled, walks = 0.0, 0, []
     for command in commands.tolist():
         trajectory = walk(robot, heading, command, duration, dt)
@@ -271,7 +347,7 @@ def design_metrics(
     speeds : array-like, shape (k,), default DEFAULT_SPEEDS
         The ramp of commanded speeds of :func:`max_sustained_speed`, m/s.
     duration, dt : float
-        Simulated time and tick of each walk, seconds.
+        Simulated time and tick of each walk, seconds; positive.
 
     Returns
     -------
@@ -293,18 +369,28 @@ def design_metrics(
           With vertical foot forces only, ``torque_theta`` is 0: the coxa
           turns about a vertical axis, which a vertical force has no moment
           about.
+
+    Raises
+    ------
+    TypeError
+        If ``robot`` is not a :class:`~pentapod_kin.Robot`.
+    ValueError
+        If ``headings`` or ``speeds`` is malformed (as
+        :func:`stride_per_heading` and :func:`max_sustained_speed`), or
+        ``duration`` or ``dt`` is not a positive finite number.
     """
     check_robot(robot)
-    h = _headings(headings)
+    options = _walk_options(headings, speeds, duration, dt)
     record = np.zeros((), dtype=_DTYPE)
     for name in SWEEP_FIELDS:
         record[name] = getattr(robot, name)
     record["feasible"] = True
     record["workspace_area"] = workspace_area(robot).min()
-    record["stride"] = stride_per_heading(robot, h).min()
+    record["stride"] = stride_per_heading(robot, options["headings"]).min()
     top, margins, peaks = [], [], []
-    for heading in h.tolist():
-        speed, walks = max_sustained_speed(robot, heading, speeds, duration, dt)
+    for heading in options["headings"]:
+        speed, walks = max_sustained_speed(robot, heading, options["speeds"],
+                                           options["duration"], options["dt"])
         top.append(speed)
         for trajectory in walks:
             margins.append(trajectory.margin.min())

@@ -17,13 +17,15 @@ from typing import Any, TextIO
 import numpy as np
 
 from .._arrays import check_robot
+from .._scalars import integer
 from ..robot import Robot
 from .metrics import (
     DEFAULT_DT,
     DEFAULT_DURATION,
     DEFAULT_HEADINGS,
     DEFAULT_SPEEDS,
-    _headings,
+    _vector,
+    _walk_options,
     design_metrics,
 )
 from .results import _DTYPE, METRIC_FIELDS, SWEEP_FIELDS
@@ -32,26 +34,26 @@ __all__ = ["pareto_front", "sweep"]
 
 
 def _grid(axes: Mapping[str, Any]) -> list[dict[str, float]]:
+    """List the designs of a sweep as changes to the base, one dict per grid point.
+
+    The grid is the Cartesian product of the swept fields' values, the last
+    field in :data:`SWEEP_FIELDS` order varying fastest.
+    """
     unknown = set(axes) - set(SWEEP_FIELDS)
     if unknown:
         raise ValueError(f"cannot sweep {sorted(unknown)}; sweepable fields: {list(SWEEP_FIELDS)}")
-    values = []
-    for name in SWEEP_FIELDS:
-        if name not in axes:
-            continue
-        v = np.asarray(axes[name], dtype=np.float64)
-        if v.ndim != 1 or v.size == 0 or not (np.isfinite(v).all() and (v > 0).all()):
-            raise ValueError(f"{name} must be a non-empty 1-D array of positive finite values, "
-                             f"got {np.asarray(axes[name]).tolist()!r:.80}")
-        values.append((name, v.tolist()))
-    names = [name for name, _ in values]
-    return [dict(zip(names, combo, strict=True))
-            for combo in itertools.product(*(v for _, v in values))]
+    names = [name for name in SWEEP_FIELDS if name in axes]
+    values = [_vector(axes[name], name, "values", positive_values=True).tolist() for name in names]
+    return [dict(zip(names, combo, strict=True)) for combo in itertools.product(*values)]
 
 
 def _evaluate(base: Robot, changes: Sequence[Mapping[str, float]],
               options: Mapping[str, Any]) -> np.ndarray:
-    """Evaluate the designs ``base.replace(**c)``; one the Robot refuses is infeasible."""
+    """Evaluate the designs ``base.replace(**c)``; one the Robot refuses is infeasible.
+
+    One task of a sweep, on Dask or here: module-level, so that it pickles by
+    reference. ``options`` are :func:`_walk_options`'s.
+    """
     out = np.zeros(len(changes), dtype=_DTYPE)
     for i, change in enumerate(changes):
         try:
@@ -69,7 +71,18 @@ def _evaluate(base: Robot, changes: Sequence[Mapping[str, float]],
 
 
 class _ProgressBar:
-    """A one-line text progress bar on a stream (no dependency)."""
+    """A one-line text progress bar on a stream (no dependency).
+
+    Parameters
+    ----------
+    total : int
+        Designs to evaluate.
+    stream : text stream
+        Where the bar is drawn; it is redrawn in place (carriage return) and
+        ends its line when ``total`` designs are done.
+    width : int, default 30
+        Characters between the brackets.
+    """
 
     def __init__(self, total: int, stream: TextIO, width: int = 30) -> None:
         self.total, self.stream, self.width = total, stream, width
@@ -78,6 +91,7 @@ class _ProgressBar:
         self.update(0)
 
     def update(self, n: int) -> None:
+        """Count ``n`` more designs done and redraw the bar with the rate so far."""
         self.done += n
         filled = round(self.width * self.done / max(self.total, 1))
         elapsed = time.perf_counter() - self.start
@@ -87,6 +101,29 @@ class _ProgressBar:
         if self.done >= self.total:
             self.stream.write("\n")
         self.stream.flush()
+
+
+def _run_here(base: Robot, chunks: list[list[dict[str, float]]], options: dict[str, Any],
+              bar: _ProgressBar | None) -> list[np.ndarray]:
+    """Evaluate the chunks one after the other in this process."""
+    parts = []
+    for chunk in chunks:
+        parts.append(_evaluate(base, chunk, options))
+        if bar is not None:
+            bar.update(len(chunk))
+    return parts
+
+
+def _run_on_dask(client: Any, base: Robot, chunks: list[list[dict[str, float]]],
+                 options: dict[str, Any], bar: _ProgressBar | None) -> list[np.ndarray]:
+    """Evaluate the chunks as tasks on a Dask client; the parts come back in chunk order."""
+    from distributed import as_completed
+
+    futures = client.map(_evaluate, [base] * len(chunks), chunks, [options] * len(chunks))
+    for future in as_completed(futures):
+        if bar is not None:
+            bar.update(len(future.result()))
+    return client.gather(futures)
 
 
 def sweep(
@@ -116,7 +153,8 @@ def sweep(
         chooses for its lengths (the base's are dropped, see
         :meth:`~pentapod_kin.Robot.replace`).
     headings, speeds, duration, dt
-        As :func:`design_metrics`.
+        As :func:`~pentapod_kin.design.design_metrics`; checked before any
+        design is evaluated.
     progress : bool or text stream, default False
         Draw a progress bar on stderr (True) or on the given stream.
     client : dask.distributed.Client, optional
@@ -135,8 +173,8 @@ def sweep(
     Raises
     ------
     ValueError
-        If an axis is unknown, empty, not 1-D or not positive, or
-        ``chunk_size`` is not a positive integer.
+        If an axis is unknown, empty, not 1-D or not positive, a walking
+        option is malformed, or ``chunk_size`` is not a positive integer.
 
     Notes
     -----
@@ -153,30 +191,17 @@ def sweep(
     (2,)
     """
     base = Robot() if base is None else check_robot(base)
-    if isinstance(chunk_size, bool) or not isinstance(chunk_size, int) or chunk_size < 1:
-        raise ValueError(f"chunk_size must be a positive integer, got {chunk_size!r}")
-    options = {"headings": _headings(headings).tolist(),
-               "speeds": np.asarray(speeds, dtype=np.float64).tolist(),
-               "duration": duration, "dt": dt}
+    chunk_size = integer(chunk_size, "chunk_size", low=1)
+    options = _walk_options(headings, speeds, duration, dt)
     designs = _grid(axes)
     chunks = [designs[i:i + chunk_size] for i in range(0, len(designs), chunk_size)]
     bar = None
     if progress:
         bar = _ProgressBar(len(designs), sys.stderr if progress is True else progress)
     if client is None:
-        parts = []
-        for chunk in chunks:
-            parts.append(_evaluate(base, chunk, options))
-            if bar is not None:
-                bar.update(len(chunk))
+        parts = _run_here(base, chunks, options, bar)
     else:
-        from distributed import as_completed
-
-        futures = client.map(_evaluate, [base] * len(chunks), chunks, [options] * len(chunks))
-        for future in as_completed(futures):
-            if bar is not None:
-                bar.update(len(future.result()))
-        parts = client.gather(futures)
+        parts = _run_on_dask(client, base, chunks, options, bar)
     if not parts:
         return np.zeros(0, dtype=_DTYPE)
     return np.concatenate(parts)
