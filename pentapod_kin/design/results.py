@@ -10,7 +10,8 @@ __all__ = ["METRIC_FIELDS", "SWEEP_FIELDS", "load_csv", "save_csv"]
 #: kilograms and rad/s; every one is a column of a sweep's result.
 SWEEP_FIELDS = ("coxa", "femur", "tibia", "body_radius", "stand_height", "mass", "servo_speed")
 
-#: The metric columns of :func:`design_metrics` and :func:`sweep`, in order.
+#: The metric columns of :func:`~pentapod_kin.design.design_metrics` and
+#: :func:`~pentapod_kin.design.sweep`, in order.
 METRIC_FIELDS = (
     "feasible",
     "workspace_area",
@@ -23,6 +24,7 @@ METRIC_FIELDS = (
     "peak_torque",
 )
 
+#: The dtype of a sweep's records: the design's fields, then its metrics.
 _DTYPE = np.dtype(
     [(name, np.float64) for name in SWEEP_FIELDS]
     + [("feasible", np.bool_)]
@@ -41,9 +43,16 @@ def save_csv(results: np.ndarray, path: str) -> None:
     Parameters
     ----------
     results : ndarray, structured
-        The result of :func:`sweep`.
+        The result of :func:`~pentapod_kin.design.sweep`.
     path : str
         File to write.
+
+    Raises
+    ------
+    ValueError
+        If ``results`` is not an array of the sweep's dtype.
+    OSError
+        If the file cannot be written.
     """
     if not isinstance(results, np.ndarray) or results.dtype != _DTYPE:
         raise ValueError("results must be the structured array that sweep() returns, got "
@@ -65,7 +74,14 @@ def load_csv(path: str) -> np.ndarray:
     Returns
     -------
     results : ndarray, shape (n_designs,), structured
-        As :func:`sweep` returns.
+        As :func:`~pentapod_kin.design.sweep` returns.
+
+    Raises
+    ------
+    ValueError
+        If the header row is not the one :func:`save_csv` writes.
+    OSError
+        If the file cannot be read.
     """
     with open(path, encoding="utf-8") as fh:
         header = fh.readline().strip().split(",")
