@@ -1,6 +1,7 @@
 """The remote-control wire format, its stream decoder (with fuzzing) and the controller."""
 
 import math
+import re
 import struct
 from collections import Counter
 
@@ -46,7 +47,7 @@ TALLY = Counter()
 
 
 def reference_frame(mode, seq, vx, vy, wz, length=15):
-    """The frame of the README's byte table, written out independently of remote.py."""
+    """The frame of the README's byte table, written out independently of remote/frame.py."""
     body = bytes([length, mode]) + seq.to_bytes(2, "little") + struct.pack("<fff", vx, vy, wz)
     crc = reference_crc(body)
     return b"\xa5\x5a" + body + bytes([crc & 0xFF, crc >> 8])
@@ -127,7 +128,7 @@ def test_round_trip_modes(mode):
 @pytest.mark.parametrize(
     ("kwargs", "match"),
     [
-        ({"seq": -1}, r"seq must be an integer in 0..65535, got -1"),
+        ({"seq": -1}, r"seq must be an integer in \[0, 65535\], got -1"),
         ({"seq": 65536}, r"got 65536"),
         ({"seq": 1.0}, r"got 1.0"),
         ({"seq": True}, r"got True"),
@@ -322,8 +323,14 @@ def test_rate_and_age():
 
 @pytest.mark.parametrize("bad", [0, -1.0, math.inf, math.nan, "1"])
 def test_decoder_options_are_checked(bad):
-    with pytest.raises(ValueError, match="session_timeout must be a positive finite number"):
+    with pytest.raises(ValueError, match=rf"^session_timeout must .* got {re.escape(repr(bad))}$"):
         Decoder(session_timeout=bad)
+
+
+@pytest.mark.parametrize("name", ["session_timeout", "rate_window"])
+def test_decoder_refuses_a_bool_option(name):
+    with pytest.raises(ValueError, match=f"^{name} must be a real number, not a bool, got True$"):
+        Decoder(**{name: True})
 
 
 # ------------------------------------------------------------------ campaign
@@ -509,6 +516,12 @@ def test_stop_latches_until_stand():
 def test_controller_options_are_checked(name):
     with pytest.raises(ValueError, match=f"{name} must be a positive finite number, got -1"):
         Controller(Planner(ROBOT, DT), **{name: -1})
+
+
+@pytest.mark.parametrize("name", ["max_speed", "max_turn_rate"])
+def test_controller_refuses_a_bool_limit(name):
+    with pytest.raises(ValueError, match=f"^{name} must be a real number, not a bool, got True$"):
+        Controller(Planner(ROBOT, DT), **{name: True})
 
 
 def test_controller_drives_the_real_planner():

@@ -1,7 +1,7 @@
 // pentapod teleop page: touch joystick + rotation bar -> command frames over a
 // WebSocket; state stream -> live top-down view. Plain JavaScript, no build step.
 //
-// Command frame (pentapod_kin/remote.py, README "Remote control"), little-endian:
+// Command frame (pentapod_kin/remote/frame.py, README "Remote control"), little-endian:
 //   0xA5 0x5A | LEN=15 | mode u8 | seq u16 | vx f32 | vy f32 | wz f32 | CRC-16/CCITT-FALSE u16
 // vx forward, vy left (m/s), wz counter-clockwise (rad/s); CRC over LEN..wz.
 "use strict";
