@@ -1,14 +1,16 @@
 """Teleoperation from a phone: a web joystick, the planner in the loop, a live view.
 
-``pentapod-kin teleop`` serves a single page (``teleop_static/``: plain
+:class:`TeleopServer` (the ``pentapod-kin teleop`` command, in
+:mod:`pentapod_kin.cli.teleop`) serves a single page (``teleop_static/``: plain
 JavaScript, no build step) with a touch joystick for translation, a rotation
 bar, stand/sit/stop buttons and a live top-down view of the robot. While it is
 touched the page sends command frames (:func:`pentapod_kin.remote.encode`, one
 frame per binary WebSocket message) at 20 Hz; the server decodes them, runs a
 :class:`~pentapod_kin.remote.Controller` around the gait planner every ``dt``
-and streams the state back as JSON. The robot is simulated; ``--serial PORT``
-also forwards each tick's servo pulse widths to a microcontroller in the pulse
-frame of :func:`pentapod_kin.remote.encode_pulse_frame` (needs pyserial).
+and streams the state back as JSON. The robot is simulated; a serial port
+(:func:`open_serial`, ``--serial PORT``, needs pyserial) also forwards each
+tick's servo pulse widths to a microcontroller in the pulse frame of
+:func:`pentapod_kin.remote.encode_pulse_frame`.
 
 Safety:
 
@@ -41,13 +43,11 @@ standing_up) and the drop counts (with the controller's ``ignored_walks`` and
 
 from __future__ import annotations
 
-import argparse
 import asyncio
 import contextlib
 import hmac
 import json
 import math
-import secrets
 from collections.abc import Mapping
 from dataclasses import dataclass, field
 from importlib import resources
@@ -73,8 +73,6 @@ __all__ = [
     "LOOPBACK_HOSTS",
     "MAX_MESSAGE_BYTES",
     "TeleopServer",
-    "add_teleop_parser",
-    "cmd_teleop",
     "open_serial",
 ]
 
@@ -438,97 +436,3 @@ def open_serial(port: str, baud: int, dt: float) -> Any:
     except ImportError:
         raise ImportError("--serial needs pyserial: python -m pip install pyserial") from None
     return serial.serial_for_url(port, baudrate=baud, timeout=0, write_timeout=dt)
-
-
-def _int_in(low: int, high: int) -> Any:
-    """Return an argparse type that takes an integer in ``low..high``."""
-
-    def parse(text: str) -> int:
-        try:
-            value = int(text)
-        except ValueError:
-            raise argparse.ArgumentTypeError(f"not an integer: {text!r}") from None
-        if not low <= value <= high:
-            raise argparse.ArgumentTypeError(f"must be in {low}..{high}, got {value}")
-        return value
-
-    return parse
-
-
-def add_teleop_parser(subparsers: Any, common: argparse.ArgumentParser) -> argparse.ArgumentParser:
-    """Add the ``teleop`` subcommand to the ``pentapod-kin`` parser.
-
-    Parameters
-    ----------
-    subparsers : argparse subparsers action
-        What ``parser.add_subparsers()`` returned.
-    common : argparse.ArgumentParser
-        The parent parser with the options every subcommand takes.
-
-    Returns
-    -------
-    argparse.ArgumentParser
-        The ``teleop`` parser; its ``run`` default is :func:`cmd_teleop`.
-    """
-    from .cli import finite_float  # cli imports this module: import back at call time
-
-    p = subparsers.add_parser("teleop", parents=[common],
-                              help="serve a phone joystick that drives the simulated robot")
-    p.add_argument("--host", default="127.0.0.1",
-                   help="address to bind (default 127.0.0.1; any other needs a token)")
-    p.add_argument("--port", type=_int_in(0, 65535), default=DEFAULT_PORT, help="TCP port")
-    p.add_argument("--token", help="secret the page must present (generated off loopback)")
-    p.add_argument("--dt", type=finite_float, default=0.02, help="control period, s")
-    p.add_argument("--max-speed", type=finite_float, default=0.2, help="m/s")
-    p.add_argument("--max-turn-rate", type=finite_float, default=1.0, help="rad/s")
-    p.add_argument("--disabled-legs", type=int, nargs="+", default=(), metavar="LEG",
-                   help="legs out of use: the others crawl (as for simulate)")
-    p.add_argument("--max-watchers", type=_int_in(0, 1000), default=4,
-                   help="clients that may watch beside the controlling one")
-    p.add_argument("--serial", metavar="PORT",
-                   help="forward servo pulses to this serial port (pyserial URL)")
-    p.add_argument("--baud", type=_int_in(1, 100_000_000), default=115200,
-                   help="serial baud rate")
-    p.set_defaults(run=cmd_teleop)
-    return p
-
-
-async def _serve_forever(server: TeleopServer) -> None:
-    url = await server.start()
-    print(f"pentapod-kin teleop: open {url} (Ctrl-C stops)", flush=True)
-    try:
-        await asyncio.Event().wait()
-    finally:
-        await server.close()
-
-
-def cmd_teleop(args: argparse.Namespace, robot: Robot) -> None:
-    """Run ``pentapod-kin teleop`` until Ctrl-C."""
-    from .cli import CliError, crawl_setup  # cli imports this module: import back at call time
-
-    token = args.token
-    if args.host not in LOOPBACK_HOSTS and not token:
-        token = secrets.token_urlsafe(12)
-    port = None
-    try:
-        if args.serial is not None:
-            frame_bits = 10 * (7 + 2 * 3 * robot.n_legs)
-            if frame_bits / args.baud > args.dt:
-                raise CliError(f"--baud {args.baud} cannot carry a {frame_bits // 10}-byte "
-                               f"pulse frame every {args.dt} s")
-            port = open_serial(args.serial, args.baud, args.dt)
-        robot, options = crawl_setup(robot, args.disabled_legs)
-        server = TeleopServer(robot, dt=args.dt, host=args.host, port=args.port, token=token,
-                              max_speed=args.max_speed, max_turn_rate=args.max_turn_rate,
-                              planner_options=options, max_watchers=args.max_watchers,
-                              serial=port)
-        asyncio.run(_serve_forever(server))
-    except KeyboardInterrupt:
-        pass
-    except (ImportError, ValueError) as exc:
-        raise CliError(str(exc)) from None
-    except OSError as exc:
-        raise CliError(f"teleop: {exc}") from None
-    finally:
-        if port is not None:
-            port.close()

@@ -11,6 +11,7 @@ aiohttp = pytest.importorskip("aiohttp")
 
 import pentapod_kin as pk  # noqa: E402
 from pentapod_kin import teleop  # noqa: E402
+from pentapod_kin.cli import teleop as teleop_cli  # noqa: E402
 from pentapod_kin.remote import PULSE_SYNC, Mode, Posture, decode_pulse_frame, encode  # noqa: E402
 from pentapod_kin.servo import ServoMap  # noqa: E402
 from pentapod_kin.teleop import TeleopServer  # noqa: E402
@@ -274,9 +275,10 @@ def test_cli_parser_and_serial_rate_check():
     common = argparse.ArgumentParser(add_help=False)
     common.add_argument("--robot")
     parser = argparse.ArgumentParser()
-    teleop.add_teleop_parser(parser.add_subparsers(dest="command"), common)
+    teleop_cli.add_parser(parser.add_subparsers(dest="command"), common)
     args = parser.parse_args(["teleop", "--serial", "loop://", "--baud", "9600"])
-    assert (args.host, args.port, args.dt, args.run) == ("127.0.0.1", 8765, 0.02, teleop.cmd_teleop)
+    assert (args.host, args.port, args.dt, args.run) == ("127.0.0.1", 8765, 0.02,
+                                                          teleop_cli.cmd_teleop)
     assert parser.parse_args(["teleop", "--disabled-legs", "2"]).disabled_legs == [2]
     from pentapod_kin.cli import CliError
 
