@@ -57,6 +57,7 @@ from urllib.parse import urlsplit
 import numpy as np
 
 from ._arrays import check_robot
+from ._scalars import integer, positive
 from .gait import Planner
 from .kinematics import leg_points
 from .remote import Controller, Decoder, encode_pulse_frame
@@ -175,10 +176,8 @@ class TeleopServer:
         self.robot = check_robot(robot)
         if host not in LOOPBACK_HOSTS and not token:
             raise ValueError(f"binding to {host!r} (not loopback) needs a token")
-        if not (isinstance(state_hz, (int, float)) and math.isfinite(state_hz) and state_hz > 0):
-            raise ValueError(f"state_hz must be a positive finite number, got {state_hz!r}")
-        if isinstance(max_watchers, bool) or not isinstance(max_watchers, int) or max_watchers < 0:
-            raise ValueError(f"max_watchers must be a non-negative integer, got {max_watchers!r}")
+        state_hz = positive(state_hz, "state_hz")
+        max_watchers = integer(max_watchers, "max_watchers", low=0)
         self._warm_up = planner is None
         self._planner_options = {"command_timeout": command_timeout, **(planner_options or {})}
         if planner is None:

@@ -239,6 +239,13 @@ def test_binding_off_loopback_needs_a_token():
         TeleopServer(ROBOT, host="0.0.0.0")
 
 
+@pytest.mark.parametrize(("option", "bad"), [("state_hz", True), ("max_watchers", True),
+                                             ("state_hz", 0.0), ("max_watchers", -1)])
+def test_server_options_are_checked(option, bad):
+    with pytest.raises(ValueError, match=rf"^{option} must be .* got {bad!r}$"):
+        TeleopServer(ROBOT, **{option: bad})
+
+
 @run
 async def test_token_and_origin_are_checked():
     async with serve(token="s3cret-token") as (server, http):
