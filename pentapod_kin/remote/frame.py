@@ -1,4 +1,4 @@
-"""The command frame: 20 bytes that carry one :class:`Command` (layout: :mod:`pentapod_kin.remote`).
+"""The 20-byte command frame of one :class:`Command` (layout: :mod:`pentapod_kin.remote`).
 
 :func:`encode` packs a command; the stream decoder
 (:class:`~pentapod_kin.remote.Decoder`) reads frames back with the helpers
@@ -52,6 +52,7 @@ MAX_WIRE_SPEED = 2.0
 #: Largest ``|wz|`` a frame may carry, rad/s (one turn a second).
 MAX_WIRE_TURN_RATE = 2.0 * math.pi
 
+#: Sequence numbers are uint16; a newer one is ahead of the last by less than half of them.
 _SEQ_MOD = 1 << 16
 _SEQ_HALF = 1 << 15
 
