@@ -11,6 +11,7 @@ aiohttp = pytest.importorskip("aiohttp")
 
 import pentapod_kin as pk  # noqa: E402
 from pentapod_kin import teleop  # noqa: E402
+from pentapod_kin.cli import teleop as teleop_cli  # noqa: E402
 from pentapod_kin.remote import PULSE_SYNC, Mode, Posture, decode_pulse_frame, encode  # noqa: E402
 from pentapod_kin.servo import ServoMap  # noqa: E402
 from pentapod_kin.teleop import TeleopServer  # noqa: E402
@@ -238,6 +239,13 @@ def test_binding_off_loopback_needs_a_token():
         TeleopServer(ROBOT, host="0.0.0.0")
 
 
+@pytest.mark.parametrize(("option", "bad"), [("state_hz", True), ("max_watchers", True),
+                                             ("state_hz", 0.0), ("max_watchers", -1)])
+def test_server_options_are_checked(option, bad):
+    with pytest.raises(ValueError, match=rf"^{option} must be .* got {bad!r}$"):
+        TeleopServer(ROBOT, **{option: bad})
+
+
 @run
 async def test_token_and_origin_are_checked():
     async with serve(token="s3cret-token") as (server, http):
@@ -274,9 +282,10 @@ def test_cli_parser_and_serial_rate_check():
     common = argparse.ArgumentParser(add_help=False)
     common.add_argument("--robot")
     parser = argparse.ArgumentParser()
-    teleop.add_teleop_parser(parser.add_subparsers(dest="command"), common)
+    teleop_cli.add_parser(parser.add_subparsers(dest="command"), common)
     args = parser.parse_args(["teleop", "--serial", "loop://", "--baud", "9600"])
-    assert (args.host, args.port, args.dt, args.run) == ("127.0.0.1", 8765, 0.02, teleop.cmd_teleop)
+    assert (args.host, args.port, args.dt, args.run) == ("127.0.0.1", 8765, 0.02,
+                                                          teleop_cli.cmd_teleop)
     assert parser.parse_args(["teleop", "--disabled-legs", "2"]).disabled_legs == [2]
     from pentapod_kin.cli import CliError
 
