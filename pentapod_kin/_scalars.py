@@ -19,12 +19,13 @@ from __future__ import annotations
 
 import math
 import numbers
+import operator
 from collections.abc import Iterable
 from typing import Any
 
 import numpy as np
 
-__all__ = ["integer", "non_negative", "one_of", "positive", "real"]
+__all__ = ["integer", "leg_indices", "non_negative", "one_of", "positive", "real"]
 
 
 def _received(value: Any) -> str:
@@ -80,15 +81,20 @@ def real(value: Any, name: str, *, low: float = -math.inf, high: float = math.in
         range.
     """
     v = _as_real(value, name)
-    if not math.isfinite(v):
-        raise ValueError(f"{name} must be a finite number, got {_received(value)}")
-    if v < low or v > high or (low_open and v == low) or (high_open and v == high):
-        if high == math.inf and low == 0.0:
-            what = "a positive" if low_open else "a non-negative"
-            raise ValueError(f"{name} must be {what} finite number, got {_received(value)}")
-        raise ValueError(f"{name} must be a finite number in "
-                         f"{_interval(low, high, low_open, high_open)}, got {_received(value)}")
+    if not math.isfinite(v) or v < low or v > high or (low_open and v == low) or (
+            high_open and v == high):
+        raise ValueError(f"{name} must be {_accepted(low, high, low_open, high_open)}, got "
+                         f"{_received(value)}")
     return v
+
+
+def _accepted(low: float, high: float, low_open: bool, high_open: bool) -> str:
+    """Say the accepted range in words: 'a positive finite number', say."""
+    if high == math.inf and low == 0.0:
+        return "a positive finite number" if low_open else "a non-negative finite number"
+    if high == math.inf and low == -math.inf:
+        return "a finite number"
+    return f"a finite number in {_interval(low, high, low_open, high_open)}"
 
 
 def positive(value: Any, name: str, *, high: float = math.inf) -> float:
@@ -134,3 +140,15 @@ def one_of(value: Any, name: str, choices: Iterable[str]) -> str:
     if not isinstance(value, str) or value not in options:
         raise ValueError(f"{name} must be one of {options}, got {_received(value)}")
     return value
+
+
+def leg_indices(legs: Any, n_legs: int, name: str = "disabled_legs") -> tuple[int, ...]:
+    """``legs`` as a sorted tuple of distinct leg indices, else ValueError naming them."""
+    try:
+        values = [operator.index(leg) for leg in legs]
+    except TypeError:
+        raise ValueError(f"{name} must be a sequence of leg indices, got {legs!r:.80}"
+                         ) from None
+    if len(set(values)) != len(values) or not all(0 <= v < n_legs for v in values):
+        raise ValueError(f"{name} must be distinct indices in [0, {n_legs}), got {values}")
+    return tuple(sorted(values))

@@ -19,178 +19,31 @@ from __future__ import annotations
 
 import json
 import math
-import operator
 from collections.abc import Mapping
 from typing import Any
 
 import numpy as np
 
 from ._core._params import pack_params
+from ._robot_defaults import (
+    DEFAULT_SERVO_SPEED,
+    default_joint_limits,
+    default_stance,
+    neutral_reach_at,
+)
+from ._scalars import integer, positive
 
 __all__ = ["JOINT_NAMES", "Robot", "default_joint_limits"]
 
 #: Names of the three joints of a leg, in the order of the last axis of angles.
 JOINT_NAMES = ("theta", "phi", "alpha")
 
-#: Servo speed of a typical hobby servo: 0.15 s per 60 degrees, in rad/s.
-DEFAULT_SERVO_SPEED = (math.pi / 3.0) / 0.15
+#: Most legs a robot may have: far beyond any walking robot, and small enough that
+#: deriving a robot's defaults stays quick.
+MAX_LEGS = 64
 
-#: Femur (phi) and knee (alpha) limits of the default robot, radians. phi = pi
-#: is the femur in line with the coxa; phi = pi/2 is the femur straight up.
-#: alpha is the interior knee angle; below 25 degrees the tibia hits the femur.
-_DEFAULT_PHI_LIMITS = (math.radians(90.0), math.radians(240.0))
-_DEFAULT_ALPHA_LIMITS = (math.radians(25.0), math.radians(170.0))
-
-#: Each default coxa sweeps this fraction of the angle to its nearer neighbour
-#: to each side (0.5 would let two neighbouring coxas meet on the bisector).
-_COXA_SPAN_FRACTION = 0.45
-
-#: Heights the neutral stance must keep reachable around the standing height:
-#: a 30 mm swing lift above the ground and a 20 mm step down into a hole.
-_LIFT_CLEARANCE = 0.03
-_STEP_DOWN = 0.02
-
+#: Joint limits may span at most one servo's travel (180 degrees), with this slack.
 _SPAN_TOLERANCE = 1e-12
-
-
-def _leg_indices(legs: Any, n_legs: int, name: str = "disabled_legs") -> tuple[int, ...]:
-    """``legs`` as a sorted tuple of distinct leg indices, else ValueError naming them."""
-    try:
-        values = [operator.index(leg) for leg in legs]
-    except TypeError:
-        raise ValueError(f"{name} must be a sequence of leg indices, got {legs!r:.80}"
-                         ) from None
-    if len(set(values)) != len(values) or not all(0 <= v < n_legs for v in values):
-        raise ValueError(f"{name} must be distinct indices in [0, {n_legs}), got {values}")
-    return tuple(sorted(values))
-
-
-def default_joint_limits(mount_angles: np.ndarray, disabled_legs: Any = ()) -> np.ndarray:
-    """Joint limits of the default robot for the given mount angles.
-
-    Parameters
-    ----------
-    mount_angles : array-like, shape (n_legs,)
-        Mount angle of each leg, radians.
-    disabled_legs : sequence of int, default ()
-        Legs out of use (held tucked up against the body, see
-        :class:`~pentapod_kin.gait.Planner`): a working leg beside one may
-        turn further towards it.
-
-    Returns
-    -------
-    limits : ndarray, shape (n_legs, 3, 2)
-        ``[low, high]`` for ``(theta, phi, alpha)`` of each leg. Each coxa is
-        centred on ``theta = pi/2`` (straight out) and sweeps 45% of the angle to
-        its nearer neighbour on each side, so neighbouring coxas cannot meet; on
-        the side of a disabled neighbour, 45% of the angle to the next working
-        leg (the two legs that share that gap). Each side is capped at 90
-        degrees (one servo's travel). ``theta`` above ``pi/2`` turns the leg
-        clockwise seen from above.
-
-    Raises
-    ------
-    ValueError
-        If ``disabled_legs`` are not distinct leg indices.
-    """
-    gamma = np.mod(np.asarray(mount_angles, dtype=float), 2 * math.pi)
-    n = gamma.size
-    order = np.argsort(gamma)
-    sorted_gamma = gamma[order]
-    gap_next = np.diff(np.append(sorted_gamma, sorted_gamma[0] + 2 * math.pi))
-    gap_prev = np.roll(gap_next, 1)
-    # counter-clockwise side (theta below pi/2) and clockwise side, per leg
-    ccw = np.empty(n)
-    cw = np.empty(n)
-    ccw[order] = cw[order] = np.minimum(gap_next, gap_prev)
-    disabled = np.zeros(n, dtype=np.bool_)
-    disabled[list(_leg_indices(disabled_legs, n))] = True
-    for rank, leg in enumerate(order):
-        if disabled[leg]:
-            continue
-        for side, step, gaps in ((ccw, 1, gap_next), (cw, -1, gap_prev)):
-            neighbour = order[(rank + step) % n]
-            if not disabled[neighbour]:
-                continue
-            span, k = 0.0, rank
-            while True:
-                span += gaps[k % n]
-                k += step
-                if not disabled[order[k % n]] or order[k % n] == leg:
-                    break
-            side[leg] = span
-    limits = np.empty((n, 3, 2))
-    limits[:, 0, 0] = math.pi / 2 - np.minimum(_COXA_SPAN_FRACTION * ccw, math.pi / 2)
-    limits[:, 0, 1] = math.pi / 2 + np.minimum(_COXA_SPAN_FRACTION * cw, math.pi / 2)
-    limits[:, 1] = _DEFAULT_PHI_LIMITS
-    limits[:, 2] = _DEFAULT_ALPHA_LIMITS
-    return limits
-
-
-def _planar_reachable(reach, drop, coxa, femur, tibia, phi_limits, alpha_limits):
-    """Mask of feet inside the phi/alpha limits, in the leg's vertical plane.
-
-    ``reach`` is the foot's horizontal distance from the hip, ``drop`` its depth
-    below it (eqs. 2-12 with the law of cosines).
-    """
-    ex = reach - coxa
-    d2 = ex * ex + drop * drop
-    d = np.sqrt(d2)
-    with np.errstate(invalid="ignore", divide="ignore"):
-        cos_alpha = (femur * femur + tibia * tibia - d2) / (2 * femur * tibia)
-        cos_c = (femur * femur + d2 - tibia * tibia) / (2 * femur * d)
-        alpha = np.arccos(cos_alpha)
-        phi = 1.5 * math.pi - np.arccos(cos_c) - np.arctan2(ex, drop)
-    return (
-        (alpha >= alpha_limits[..., :1])
-        & (alpha <= alpha_limits[..., 1:])
-        & (phi >= phi_limits[..., :1])
-        & (phi <= phi_limits[..., 1:])
-    )
-
-
-def _default_stance(coxa, femur, tibia, joint_limits):
-    """Standing height and neutral reach that give each foot the largest room.
-
-    For each candidate height (5 mm grid) the radial interval of reach that is
-    reachable at the ground, with the foot lifted by ``_LIFT_CLEARANCE`` and
-    lowered by ``_STEP_DOWN``, is intersected; the neutral reach (1 mm grid) is
-    the centre of the largest circle that fits in that interval and inside the
-    coxa's wedge. The height maximising the worst leg's circle wins.
-    """
-    total = coxa + femur + tibia
-    reach = np.arange(0.0, total + 1e-3, 1e-3)
-    heights = np.arange(0.005, femur + tibia, 0.005)
-    half_wedge = np.minimum((joint_limits[:, 0, 1] - joint_limits[:, 0, 0]) / 2, math.pi / 2)
-    phi_lim, alpha_lim = joint_limits[:, 1], joint_limits[:, 2]
-    best = (-1.0, float(heights[0]), np.full(joint_limits.shape[0], coxa + femur))
-    for h in heights:
-        ok = np.ones((joint_limits.shape[0], reach.size), dtype=bool)
-        for drop in (h, h - _LIFT_CLEARANCE, h + _STEP_DOWN):
-            ok &= _planar_reachable(reach, drop, coxa, femur, tibia, phi_lim, alpha_lim)
-        radii = np.zeros(joint_limits.shape[0])
-        centres = np.zeros(joint_limits.shape[0])
-        for leg in range(ok.shape[0]):
-            idx = np.flatnonzero(ok[leg])
-            if idx.size == 0:
-                break
-            for run in np.split(idx, np.flatnonzero(np.diff(idx) > 1) + 1):
-                r_lo, r_hi = reach[run[0]], reach[run[-1]]
-                r0 = reach[run]
-                room = np.minimum(np.minimum(r0 - r_lo, r_hi - r0), r0 * np.sin(half_wedge[leg]))
-                j = int(np.argmax(room))
-                if room[j] > radii[leg]:
-                    radii[leg], centres[leg] = room[j], r0[j]
-        else:
-            if radii.min() > best[0] + 1e-12:
-                best = (float(radii.min()), float(h), centres.copy())
-    if best[0] <= 0:
-        raise ValueError(
-            "no standing height keeps the feet reachable with these segment lengths "
-            "and joint limits; give stand_height and neutral_feet explicitly"
-        )
-    return round(best[1], 6), np.round(best[2], 6)
-
 
 #: The constructor's fields, in order: what to_dict writes and from_dict reads.
 _FIELDS = (
@@ -231,15 +84,6 @@ def _as_float_array(value: Any, name: str, shape: tuple[int, ...]) -> np.ndarray
     if not np.all(np.isfinite(a)):
         raise ValueError(f"{name} must be finite, got {a.tolist()}")
     return a
-
-
-def _positive(value: Any, name: str) -> float:
-    if isinstance(value, bool) or not isinstance(value, (int, float, np.integer, np.floating)):
-        raise ValueError(f"{name} must be a positive real number, got {value!r}")
-    v = float(value)
-    if not (math.isfinite(v) and v > 0):
-        raise ValueError(f"{name} must be a positive finite number, got {value!r}")
-    return v
 
 
 class Robot:
@@ -313,15 +157,13 @@ class Robot:
         stand_height: float | None = None,
         neutral_feet: Any = None,
     ) -> None:
-        if isinstance(n_legs, bool) or not isinstance(n_legs, (int, np.integer)) or n_legs < 3:
-            raise ValueError(f"n_legs must be an integer >= 3, got {n_legs!r}")
-        n = int(n_legs)
-        body_radius = _positive(body_radius, "body_radius")
-        coxa = _positive(coxa, "coxa")
-        femur = _positive(femur, "femur")
-        tibia = _positive(tibia, "tibia")
-        servo_speed = _positive(servo_speed, "servo_speed")
-        mass = _positive(mass, "mass")
+        n = integer(n_legs, "n_legs", low=3, high=MAX_LEGS)
+        body_radius = positive(body_radius, "body_radius")
+        coxa = positive(coxa, "coxa")
+        femur = positive(femur, "femur")
+        tibia = positive(tibia, "tibia")
+        servo_speed = positive(servo_speed, "servo_speed")
+        mass = positive(mass, "mass")
 
         if mount_angles is None:
             gamma = np.arange(n) * (2 * math.pi / n)
@@ -350,13 +192,13 @@ class Robot:
         if stand_height is None:
             if neutral_feet is not None:
                 raise ValueError("neutral_feet needs stand_height to be given too")
-            height, reach = _default_stance(coxa, femur, tibia, limits)
+            height, reach = default_stance(coxa, femur, tibia, limits)
         else:
-            height = _positive(stand_height, "stand_height")
+            height = positive(stand_height, "stand_height")
             reach = None
         if neutral_feet is None:
             if reach is None:
-                reach = _neutral_reach_at(height, coxa, femur, tibia, limits)
+                reach = neutral_reach_at(height, coxa, femur, tibia, limits)
             theta_mid = limits[:, 0].mean(axis=1)
             # leg frame: x = r sin(theta), y = r cos(theta) (eq. 1 inverted)
             lx, ly = reach * np.sin(theta_mid), reach * np.cos(theta_mid)
@@ -542,18 +384,6 @@ _DERIVED_FROM = {
     "stand_height": {"n_legs", "coxa", "femur", "tibia", "joint_limits"},
     "neutral_feet": {"coxa", "femur", "tibia", "hip_positions", "stand_height", "joint_limits"},
 }
-
-
-def _neutral_reach_at(height, coxa, femur, tibia, limits):
-    reach = np.arange(0.0, coxa + femur + tibia + 1e-3, 1e-3)
-    ok = _planar_reachable(reach, height, coxa, femur, tibia, limits[:, 1], limits[:, 2])
-    if not ok.any(axis=1).all():
-        raise ValueError(
-            f"stand_height={height} leaves some foot unreachable on the ground; "
-            "give neutral_feet explicitly or choose another height"
-        )
-    # middle of the reachable interval of each leg
-    return np.array([reach[np.flatnonzero(row)].mean() for row in ok])
 
 
 def _check_limits(limits: np.ndarray) -> None:

@@ -285,7 +285,7 @@ def test_sweep_rejects_bad_axes():
     (lambda: design.design_metrics(ROBOT, duration=0),
      "duration must be a positive finite number, got 0"),
     (lambda: design.sweep(axes={"femur": [0.07]}, dt=np.nan),
-     "dt must be a finite number, got nan"),
+     "dt must be a positive finite number, got nan"),
     (lambda: design.walk(ROBOT, 0.0, 0.1, dt=True),
      "dt must be a real number, not a bool, got True"),
     (lambda: design.walk(ROBOT, np.inf, 0.1), "heading must be a finite number, got inf"),

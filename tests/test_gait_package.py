@@ -66,7 +66,7 @@ def test_lengths_scale_with_the_leg():
 @pytest.mark.parametrize(("changes", "message"), [
     ({"lift_height": True}, "lift_height must be a real number, not a bool"),
     ({"min_margin": -0.001}, "min_margin must be a non-negative finite number, got -0.001"),
-    ({"lookahead": math.nan}, "lookahead must be a finite number, got nan"),
+    ({"lookahead": math.nan}, "lookahead must be a non-negative finite number, got nan"),
     ({"rise_fraction": 0.5}, r"rise_fraction must be a finite number in \(0, 0.5\)"),
     ({"chord_count": 8}, "chord_count must be odd"),
     ({"swing_samples": 3.0}, "swing_samples must be an integer, got 3.0"),

@@ -161,13 +161,13 @@ def test_explicit_stance():
 @pytest.mark.parametrize(
     ("kwargs", "match"),
     [
-        ({"n_legs": 2}, r"n_legs must be an integer >= 3, got 2"),
-        ({"n_legs": 5.0}, r"n_legs must be an integer >= 3, got 5.0"),
-        ({"n_legs": True}, r"n_legs must be an integer >= 3, got True"),
+        ({"n_legs": 2}, r"n_legs must be an integer in \[3, 64\], got 2"),
+        ({"n_legs": 5.0}, r"n_legs must be an integer, got 5.0"),
+        ({"n_legs": True}, r"n_legs must be an integer, got True"),
         ({"coxa": -0.01}, r"coxa must be a positive finite number, got -0.01"),
         ({"femur": 0}, r"femur must be a positive finite number, got 0"),
         ({"tibia": np.nan}, r"tibia must be a positive finite number, got nan"),
-        ({"body_radius": "big"}, r"body_radius must be a positive real number, got 'big'"),
+        ({"body_radius": "big"}, r"body_radius must be a real number, got 'big'"),
         ({"mass": -1}, r"mass must be a positive"),
         ({"servo_speed": np.inf}, r"servo_speed must be a positive finite number"),
         ({"stand_height": -0.1}, r"stand_height must be a positive"),

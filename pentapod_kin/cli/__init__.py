@@ -19,8 +19,6 @@ from ._common import CliError as CliError
 from ._common import OneLineErrorParser, load_robot
 from ._common import finite_float as finite_float
 from ._common import parse_terrain as parse_terrain
-from ._crawl import CRAWL_MARGIN as CRAWL_MARGIN
-from ._crawl import crawl_setup as crawl_setup
 from .bench import cmd_bench as cmd_bench
 from .design import cmd_design as cmd_design
 from .robot import cmd_robot as cmd_robot

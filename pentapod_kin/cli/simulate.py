@@ -9,7 +9,6 @@ import numpy as np
 
 from ..robot import Robot
 from ._common import CliError, ProgressBar, add_subcommand, finite_float, parse_terrain, save_figure
-from ._crawl import crawl_setup
 
 __all__ = ["add_parser", "cmd_simulate"]
 
@@ -38,14 +37,15 @@ def add_parser(subparsers: argparse._SubParsersAction,
 
 def cmd_simulate(args: argparse.Namespace, robot: Robot) -> None:
     """Walk at a constant command, print the figures, write an animation or summary."""
-    from ..gait import simulate
+    from ..gait import crawl_robot, simulate
 
     if args.seconds <= 0 or args.dt <= 0:
         raise CliError(f"--seconds and --dt must be positive, got {args.seconds} and {args.dt}")
     ticks = int(round(args.seconds / args.dt))
     commands = np.tile([args.vx, args.vy, args.wz], (ticks, 1))
     try:
-        robot, options = crawl_setup(robot, args.disabled_legs)
+        robot = crawl_robot(robot, args.disabled_legs)
+        options = {"disabled_legs": tuple(args.disabled_legs)}
         traj = simulate(robot, commands, dt=args.dt, terrain=args.terrain, **options)
     except ValueError as exc:
         raise CliError(str(exc)) from None

@@ -6,10 +6,10 @@ import argparse
 import asyncio
 import secrets
 
+from ..gait import crawl_robot
 from ..robot import Robot
 from ..teleop import DEFAULT_PORT, LOOPBACK_HOSTS, TeleopServer, open_serial
 from ._common import CliError, add_subcommand, finite_float, int_in
-from ._crawl import crawl_setup
 
 __all__ = ["add_parser", "cmd_teleop"]
 
@@ -59,7 +59,8 @@ def cmd_teleop(args: argparse.Namespace, robot: Robot) -> None:
                 raise CliError(f"--baud {args.baud} cannot carry a {frame_bits // 10}-byte "
                                f"pulse frame every {args.dt} s")
             port = open_serial(args.serial, args.baud, args.dt)
-        robot, options = crawl_setup(robot, args.disabled_legs)
+        robot = crawl_robot(robot, args.disabled_legs)
+        options = {"disabled_legs": tuple(args.disabled_legs)}
         server = TeleopServer(robot, dt=args.dt, host=args.host, port=args.port, token=token,
                               max_speed=args.max_speed, max_turn_rate=args.max_turn_rate,
                               planner_options=options, max_watchers=args.max_watchers,

@@ -50,6 +50,7 @@ The package, one concept a file: ``state`` (what is reported), ``params``
 and ``simulate``.
 """
 
+from .crawl import crawl_robot
 from .params import GaitParams
 from .planner import Planner
 from .posture import Posture, PostureMachine
@@ -59,4 +60,4 @@ from .standing import sit_down, stand_up
 from .state import GaitState, Trajectory
 
 __all__ = ["GaitParams", "GaitState", "Planner", "Posture", "PostureMachine", "Trajectory",
-           "convex_hull", "simulate", "sit_down", "stand_up", "support_margin"]
+           "convex_hull", "crawl_robot", "simulate", "sit_down", "stand_up", "support_margin"]

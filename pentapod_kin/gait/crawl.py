@@ -10,6 +10,7 @@ leg is held tucked up against the body.
 from __future__ import annotations
 
 import math
+from collections.abc import Sequence
 
 import numpy as np
 from numba import njit
@@ -25,7 +26,7 @@ from .stepping import Stepping
 from .swing import solve_one
 from .walk import Walk
 
-__all__ = ["Crawl", "offset_grid"]
+__all__ = ["Crawl", "crawl_robot", "offset_grid"]
 
 #: Fractions (largest first) of the way to evenly spread headings tried for
 #: the neutral feet of the working legs.
@@ -35,6 +36,28 @@ _SPREAD_FRACTIONS = np.linspace(1.0, 0.0, 21)
 #: reach kept, rise above the neutral foot as a fraction of the leg length),
 #: first in reach wins.
 _TUCKS = ((0.6, 0.24), (0.6, 0.16), (0.8, 0.16), (0.8, 0.08), (1.0, 0.08))
+
+
+def crawl_robot(robot: Robot, disabled_legs: Sequence[int]) -> Robot:
+    """Return the robot to crawl on with ``disabled_legs``: wider coxas beside each gap.
+
+    A robot with the default joint limits gets :meth:`Robot.for_disabled_legs`
+    (its working coxas may turn into the gap a tucked leg leaves); a robot
+    with limits of its own keeps them (they may be mechanical). The crawl's
+    margin comes from :meth:`GaitParams.crawl`, which the planner takes when
+    it is given ``disabled_legs`` and no ``params``.
+
+    Examples
+    --------
+    >>> import pentapod_kin as pk
+    >>> robot = crawl_robot(pk.Robot(), (0,))
+    >>> float(robot.joint_limits[1, 0, 1] - pk.Robot().joint_limits[1, 0, 1]) > 0
+    True
+    """
+    disabled = tuple(disabled_legs)
+    if disabled and robot.has_default_joint_limits:
+        return robot.for_disabled_legs(disabled)
+    return robot
 
 
 def offset_grid(reach: float, step: float) -> np.ndarray:

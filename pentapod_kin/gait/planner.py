@@ -26,9 +26,9 @@ from typing import Any
 import numpy as np
 
 from .._arrays import check_robot
-from .._scalars import positive
+from .._scalars import leg_indices, positive
 from ..frames import pose_rotation
-from ..robot import Robot, _leg_indices
+from ..robot import Robot
 from ..terrain import Terrain
 from .body_motion import body_kernel
 from .crawl import Crawl
@@ -168,7 +168,7 @@ command_timeout, touchdown_speed : optional
         robot = check_robot(robot)
         self._robot = robot
         self._dt = positive(dt, "dt")
-        self._disabled = _leg_indices(disabled_legs, robot.n_legs)
+        self._disabled = leg_indices(disabled_legs, robot.n_legs)
         options = dict(min_margin=min_margin, lift_height=lift_height,
                        foothold_margin=foothold_margin, lookahead=lookahead,
                        min_swing_time=min_swing_time, attitude=attitude,

@@ -32,13 +32,10 @@ from ..kinematics import forward, inverse
 from ..terrain import is_flat
 from .planner import Planner
 from .stability import support_margin
-from .standing import complete, placed, sit_down, stand_up
+from .standing import complete, placed, servo_steps, sit_down, stand_up
 from .state import GaitState, Trajectory
 
 __all__ = ["Posture", "PostureMachine", "steps_to_neutral"]
-
-#: Slack on tick counts, as the planner's.
-_TIME_TOL = 1e-9
 
 #: How closely the body must be level at ``stand_height``, and the sit-down's
 #: first row match the standing pose, for sitting (m, rad).
@@ -110,10 +107,8 @@ def steps_to_neutral(planner: Planner, state: GaitState) -> Trajectory | None:
             return None
         q[0, leg] = angles[leg]
         contact[leg] = False
-        moves = []
-        for a, b in itertools.pairwise(q[:, leg]):
-            ticks = max(1, math.ceil(np.abs(b - a).max() / max_step - _TIME_TOL))
-            moves.extend(a + (b - a) * (k / ticks) for k in range(1, ticks + 1))
+        moves = [row for a, b in itertools.pairwise(q[:, leg])
+                 for row in servo_steps(a, b, max_step)]
         for k, leg_angles in enumerate(moves, start=1):
             angles[leg] = leg_angles
             feet[leg] = forward(robot, angles)[leg]

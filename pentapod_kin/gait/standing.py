@@ -22,7 +22,7 @@ from .stability import support_margin
 from .state import Trajectory
 from .stepping import lift_sequence
 
-__all__ = ["complete", "placed", "sit_down", "stand_up"]
+__all__ = ["complete", "placed", "servo_steps", "sit_down", "stand_up"]
 
 #: Ready stance for standing up: each foot on the ground this far from the body
 #: centre along its leg's mount direction (in reach from body z = 0 up to the
@@ -111,6 +111,12 @@ def body_twists(body: np.ndarray, dt: float) -> np.ndarray:
     return twist
 
 
+def servo_steps(start: np.ndarray, end: np.ndarray, max_step: float) -> list[np.ndarray]:
+    """Joint angles from ``start`` (excluded) to ``end`` in equal ticks of at most ``max_step``."""
+    ticks = max(1, math.ceil(np.abs(end - start).max(initial=0.0) / max_step - 1e-9))
+    return [start + (end - start) * (k / ticks) for k in range(1, ticks + 1)]
+
+
 class _Recorder:
     """Rows of a :class:`Trajectory` built tick by tick."""
 
@@ -126,12 +132,11 @@ class _Recorder:
     def joint_moves(self, body: np.ndarray, path: np.ndarray, contact: np.ndarray,
                     moving: np.ndarray) -> None:
         """Follow joint-space ``path`` (K, n, 3) for the ``moving`` legs at servo speed."""
+        max_step = self.robot.servo_speed * self.dt
         for a, b in zip(path[:-1], path[1:], strict=True):
-            step = np.abs(b - a)[moving].max(initial=0.0)
-            ticks = max(1, math.ceil(step / (self.robot.servo_speed * self.dt) - 1e-9))
-            for k in range(1, ticks + 1):
+            for row in servo_steps(a[moving], b[moving], max_step):
                 angles = self.rows[-1][1].copy()
-                angles[moving] = (a + (b - a) * (k / ticks))[moving]
+                angles[moving] = row
                 self.add(body, angles, contact)
 
     def foot_moves(self, body: np.ndarray, waypoints: np.ndarray, contact: np.ndarray,
