@@ -1,11 +1,12 @@
-"""A crawl on four legs: leg 0 disabled, the issue's walk and turn
+"""A crawl on four legs: leg 0 disabled, an 8 s walk and a 4 s turn
 ===================================================================
 
 Leg 0 (pointing along x) is disabled: it is held tucked up and the other four
 crawl, one foot in the air at a time, their neutral feet spread evenly round
 the body (the coxas beside the gap may turn into it: ``for_disabled_legs``).
 The robot walks 8 s at 0.1 m/s towards the gap, then turns 4 s at 0.5 rad/s,
-at a 5 mm stability margin. Top: the footfall diagram (leg 0 never stands).
+at the crawl preset's 5 mm stability margin (``GaitParams.crawl``, which the
+planner takes when legs are disabled). Top: the footfall diagram (leg 0 never stands).
 Bottom: the body path, footprints and body outline every second. Writes
 ``plot_crawl.png`` in the working folder.
 """
@@ -33,7 +34,7 @@ SEGMENTS = [  # (seconds, (vx, vy, wz))
 # %%
 robot = pk.Robot().for_disabled_legs(DISABLED)
 commands = np.concatenate([np.tile(c, (int(round(s / DT)), 1)) for s, c in SEGMENTS])
-traj = simulate(robot, commands, dt=DT, disabled_legs=DISABLED, min_margin=0.005)
+traj = simulate(robot, commands, dt=DT, disabled_legs=DISABLED)
 walk_end = int(round(SEGMENTS[0][0] / DT))
 print(f"walked {np.hypot(*traj.body[walk_end, :2]):.3f} m in 8 s, turned "
       f"{math.degrees(traj.body[-1, 5] - traj.body[walk_end, 5]):.1f} deg in 4 s, "

@@ -136,9 +136,9 @@ class Crawl(Stepping):
         self._spread_evenly(walk)
         self._check_gait_exists(walk)
 
-    def tucked_feet(self, neutral: np.ndarray) -> np.ndarray:
-        """Body-frame feet with each disabled leg pulled in towards its hip and up, in reach."""
-        tucked = neutral.copy()
+    def tucked_feet(self, neutral: np.ndarray, feet_body: np.ndarray) -> np.ndarray:
+        """``feet_body`` with each disabled leg pulled in towards its hip and up, in reach."""
+        tucked = feet_body.copy()
         hips = self.robot.hip_positions
         leg_length = self.robot.coxa + self.robot.femur + self.robot.tibia
         for leg in self.disabled_legs:

@@ -229,10 +229,7 @@ command_timeout, touchdown_speed : optional
     def _stand_on_working_legs(self) -> None:
         """Solve the start pose; disabled legs tucked up and carried by the body."""
         w, robot = self._walk, self._robot
-        feet_body = w.feet_body()
-        if isinstance(self._stepping, Crawl):
-            tucked = self._stepping.tucked_feet(w.neutral)
-            feet_body[~w.active] = tucked[~w.active]
+        feet_body = self._stepping.tucked_feet(w.neutral, w.feet_body())
         w.contact &= w.active
         w.feet[~w.active] = w.pose[:3] + feet_body[~w.active] @ pose_rotation(w.pose).T
         w.angles = np.empty_like(feet_body)

@@ -61,6 +61,10 @@ class Stepping:
     def prepare(self, walk: Walk) -> None:
         """Adjust the neutral feet before the robot stands (nothing by default)."""
 
+    def tucked_feet(self, neutral: np.ndarray, feet_body: np.ndarray) -> np.ndarray:
+        """Body-frame feet to start from: ``feet_body`` (no leg is tucked by default)."""
+        return feet_body
+
     def start(self, walk: Walk) -> None:
         """Fix the stepping order once the robot stands on its working legs."""
         self.sequence = np.array([leg for leg in lift_sequence(self.robot.n_legs)
