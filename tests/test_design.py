@@ -344,3 +344,42 @@ def test_dask_sweep_equals_in_process():
     assert there.dtype == here.dtype
     for name in here.dtype.names:
         np.testing.assert_array_equal(there[name], here[name])
+
+
+# --- the servo catalogue ----------------------------------------------------------------------
+
+
+def test_design_servos_are_the_catalogue():
+    from pentapod_kin import servo
+
+    assert design.SERVOS is servo.SERVOS and design.Servo is servo.Servo
+    assert design.KGF_CM == servo.catalogue.KGF_CM
+    assert {"SG90", "MG90S", "MG996R", "DS3218"} <= set(servo.SERVOS)
+
+
+@pytest.mark.parametrize(
+    ("name", "kgf_cm", "s_per_60deg", "volts", "grams"),
+    [("SG90", 1.8, 0.10, 4.8, 9.0), ("MG90S", 1.8, 0.10, 4.8, 13.4),
+     ("MG996R", 9.4, 0.17, 4.8, 55.0), ("DS3218", 19.0, 0.16, 5.0, 60.0)],
+)
+def test_catalogue_entries_in_si(name, kgf_cm, s_per_60deg, volts, grams):
+    from pentapod_kin.servo import get_servo
+
+    s = get_servo(name)
+    assert s.name == name and s.voltage == volts
+    assert s.stall_torque == pytest.approx(kgf_cm * 9.80665 / 100, rel=1e-15)
+    assert s.speed == pytest.approx(np.radians(60) / s_per_60deg, rel=1e-15)
+    assert s.s_per_60deg == s_per_60deg
+    assert s.mass == pytest.approx(grams / 1000, rel=1e-15)
+    assert s.source.split()[0] in ("TowerPro", "DSSERVO") and name in s.source
+    assert get_servo(s) is s
+
+
+def test_catalogue_refuses_unknown_names_listing_the_known():
+    from pentapod_kin.servo import get_servo
+
+    with pytest.raises(ValueError, match=r"^unknown servo 'mg996r'; known: SG90, MG90S, "
+                                         r"MG996R, DS3218$"):
+        get_servo("mg996r")
+    with pytest.raises(TypeError, match="servo must be a Servo or the name of one, got int 3"):
+        get_servo(3)

@@ -22,6 +22,10 @@ Calibration of one servo (see :class:`ServoMap`)::
 Unlike the batch kinematics, this layer is the last step before hardware: an
 angle outside its joint limits (or NaN) raises ``ValueError`` naming the leg and
 joint, so nothing out of range is ever sent silently.
+
+:mod:`~pentapod_kin.servo.catalogue` holds the published ratings of common
+hobby servos (:data:`SERVOS`, :func:`get_servo`), the one table the design
+analysis and the robot models read.
 """
 
 from __future__ import annotations
@@ -29,6 +33,7 @@ from __future__ import annotations
 from ..robot import JOINT_NAMES
 from .budget import FU3_ANGLE_TOLERANCE, TimingBudget, timing_error_budget
 from .calibration import pulse_us_from_servo_angle, servo_angle_from_pulse_us
+from .catalogue import SERVOS, Servo, get_servo
 from .schedule import InterruptTable, Schedule, timer_tick_us, two_timer_schedule
 from .servo_map import ServoMap
 from .slew import SlewStep, slew_limit, slew_max_step
@@ -37,7 +42,9 @@ __all__ = [
     "FU3_ANGLE_TOLERANCE",
     "InterruptTable",
     "JOINT_NAMES",
+    "SERVOS",
     "Schedule",
+    "Servo",
     "ServoMap",
     "SlewStep",
     "TimingBudget",
@@ -45,6 +52,7 @@ __all__ = [
     "servo_angle_from_pulse_us",
     "slew_limit",
     "slew_max_step",
+    "get_servo",
     "timer_tick_us",
     "timing_error_budget",
     "two_timer_schedule",
