@@ -4,7 +4,7 @@ The default :class:`Robot` is the five-legged holonomic walker of the design
 report; any robot with three or more 3-DOF legs can be described.
 """
 
-from . import design, gait, servo, terrain, workspace
+from . import design, gait, models, servo, terrain, workspace
 from .gait import Planner, simulate, sit_down, stand_up
 from .kinematics import forward, in_workspace, inverse, leg_points
 from .robot import Robot
@@ -24,6 +24,7 @@ __all__ = [
     "two_timer_schedule",
     "design",
     "gait",
+    "models",
     "servo",
     "terrain",
     "workspace",
