@@ -7,6 +7,7 @@ passes without running them.
 """
 
 import importlib
+import json
 import logging
 import math
 import os
@@ -307,3 +308,38 @@ def test_joint_map_errors_name_what_was_received():
         models.to_joint_positions(robot, np.zeros((6, 3)))
     with pytest.raises(TypeError, match="robot must be a pentapod_kin.Robot, got str"):
         models.joint_names("robot")
+
+
+# --- pentapod-kin export ----------------------------------------------------------------------
+
+
+@pytest.mark.parametrize("fmt", ["urdf", "mjcf"])
+def test_cli_export_writes_the_model(tmp_path, capsys, fmt):
+    from pentapod_kin.cli import main
+
+    robot_file = tmp_path / "hexapod.json"
+    robot_file.write_text(json.dumps(ROBOTS["hexapod"].to_dict()), encoding="utf-8")
+    out = tmp_path / f"robot.{fmt}"
+    assert main(["export", "--format", fmt, "--out", str(out), "--robot", str(robot_file),
+                 "--servo", "MG996R"]) == 0
+    write = models.to_urdf if fmt == "urdf" else models.to_mjcf
+    assert out.read_text(encoding="utf-8") == write(ROBOTS["hexapod"], servo="MG996R")
+    assert f"wrote {out} ({fmt.upper()}, 6 legs, 18 joints)" in capsys.readouterr().out
+
+
+@pytest.mark.parametrize(("argv", "match"), [
+    (["export", "--out", "x.urdf"], "the following arguments are required: --format"),
+    (["export", "--format", "sdf", "--out", "x"], "invalid choice: 'sdf'"),
+    (["export", "--format", "urdf"], "the following arguments are required: --out"),
+    (["export", "--format", "urdf", "--out", "x", "--servo", "MG995"],
+     "unknown servo 'MG995'; known: SG90, MG90S, MG996R, DS3218"),
+    (["export", "--format", "mjcf", "--out", "{tmp}/no/such/dir/x.xml"], "cannot write"),
+    (["export", "--format", "urdf", "--out", "x", "--robot", "{tmp}/none.json"],
+     "cannot read robot file"),
+])
+def test_cli_export_bad_input_is_one_line_and_status_2(tmp_path, capsys, argv, match):
+    from pentapod_kin.cli import main
+
+    assert main([a.format(tmp=tmp_path) for a in argv]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and err.startswith("pentapod-kin: error: ") and match in err
