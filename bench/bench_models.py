@@ -17,10 +17,12 @@ Both sides compute every foot of the default robot from joint angles:
   Pinocchio (it has no batch call); and the NumPy baseline of
   :mod:`pentapod_kin.baselines` beside them.
 
-Each figure is the best of ``--repeat`` rounds. The CPU model comes from ``lscpu``.
+Each figure is the best of ``--repeat`` rounds. The CPU model comes from ``lscpu``, and the
+load average is printed with it: the batch figure needs idle cores.
 """
 
 import argparse
+import os
 import platform
 import subprocess
 import timeit
@@ -91,7 +93,7 @@ def main() -> None:
 
     print(f"CPU: {_cpu()}; Python {platform.python_version()}, NumPy {np.__version__}, "
           f"Pinocchio {pin.__version__}; default robot (5 legs, 15 joints), best of "
-          f"{args.repeat} rounds")
+          f"{args.repeat} rounds; load average {os.getloadavg()[0]:.1f}")
     print("one pose (ns per call):")
     print(f"  pk.forward                                   {pk_one:10.0f}")
     print(f"  pinocchio forwardKinematics + updateFrames   {pin_1:10.0f}   "

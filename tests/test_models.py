@@ -343,3 +343,21 @@ def test_cli_export_bad_input_is_one_line_and_status_2(tmp_path, capsys, argv, m
     assert main([a.format(tmp=tmp_path) for a in argv]) == 2
     err = capsys.readouterr().err
     assert err.count("\n") == 1 and err.startswith("pentapod-kin: error: ") and match in err
+
+
+# --- docs/models.md ---------------------------------------------------------------------------
+
+
+def test_docs_snippets_run():
+    """The Pinocchio and MuJoCo snippets (```python blocks; the ROS 2 one is ```py, not run)."""
+    _require("pinocchio")
+    _require("mujoco")
+    blocks = re.findall(r"^```python\n(.*?)^```", DOCS.read_text(encoding="utf-8"), re.M | re.S)
+    assert len(blocks) == 2
+    namespace = {}
+    for block in blocks:
+        exec(compile(block, str(DOCS), "exec"), namespace)
+    assert namespace["knee"].shape == (3,)
+    shown = re.findall(r"^```py\n(.*?)^```", DOCS.read_text(encoding="utf-8"), re.M | re.S)
+    assert len(shown) == 1 and "to_joint_positions" in shown[0]
+    compile(shown[0], str(DOCS), "exec")  # the ROS 2 node: valid Python, not run
