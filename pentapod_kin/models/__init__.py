@@ -30,6 +30,7 @@ from __future__ import annotations
 
 from .joints import (
     JOINT_AXES,
+    LINK_NAMES,
     REFERENCE_ANGLES,
     from_joint_positions,
     joint_limits,
@@ -42,6 +43,7 @@ from .urdf import to_urdf
 
 __all__ = [
     "JOINT_AXES",
+    "LINK_NAMES",
     "REFERENCE_ANGLES",
     "Geometry",
     "Inertial",

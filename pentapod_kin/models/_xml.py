@@ -8,7 +8,10 @@ from typing import Any
 
 from ..servo.catalogue import Servo, get_servo
 
-__all__ = ["element", "num", "resolve_servo", "to_text", "vec"]
+__all__ = ["COLOURS", "element", "num", "resolve_servo", "to_text", "vec"]
+
+#: RGBA colours of the body, the leg links and the feet in both formats.
+COLOURS = {"body": "0.25 0.3 0.4 1", "leg": "0.85 0.55 0.15 1", "foot": "0.15 0.15 0.15 1"}
 
 
 def num(x: Any) -> str:
@@ -22,8 +25,8 @@ def vec(values: Iterable[Any]) -> str:
 
 
 def element(parent: ET.Element, tag: str, **attributes: str) -> ET.Element:
-    """Add a child element to ``parent`` with string attributes (``class_`` for ``class``)."""
-    return ET.SubElement(parent, tag, {k.rstrip("_"): v for k, v in attributes.items()})
+    """Add a child element with string attributes to ``parent``."""
+    return ET.SubElement(parent, tag, attributes)
 
 
 def to_text(root: ET.Element) -> str:

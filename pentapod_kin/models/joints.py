@@ -28,6 +28,7 @@ from ..robot import Robot
 
 __all__ = [
     "JOINT_AXES",
+    "LINK_NAMES",
     "REFERENCE_ANGLES",
     "from_joint_positions",
     "joint_limits",
@@ -38,11 +39,14 @@ __all__ = [
 #: The library's ``(theta, phi, alpha)`` at which every exported joint is zero.
 REFERENCE_ANGLES = (math.pi / 2.0, math.pi, math.pi)
 
+#: The moving links of a leg, from the body out; link ``leg{i}_{name}`` turns on
+#: joint ``leg{i}_{name}_joint``.
+LINK_NAMES = ("coxa", "femur", "tibia")
+
 #: Axis of the coxa, femur and tibia joints, each in its own child link's frame
 #: (x along the link, z up at the zero pose).
 JOINT_AXES = ((0.0, 0.0, -1.0), (0.0, 1.0, 0.0), (0.0, -1.0, 0.0))
 
-_LINKS = ("coxa", "femur", "tibia")
 _REFERENCE = np.array(REFERENCE_ANGLES)
 
 
@@ -59,7 +63,7 @@ def joint_names(robot: Robot) -> list[str]:
         ``3 * robot.n_legs`` names, in the order of a joint vector.
     """
     check_robot(robot)
-    return [f"leg{i}_{link}_joint" for i in range(robot.n_legs) for link in _LINKS]
+    return [f"leg{i}_{link}_joint" for i in range(robot.n_legs) for link in LINK_NAMES]
 
 
 def to_joint_positions(robot: Robot, angles: Any) -> np.ndarray:

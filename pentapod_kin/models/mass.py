@@ -32,6 +32,7 @@ import numpy as np
 from .._arrays import check_robot
 from ..robot import Robot
 from ..servo.catalogue import Servo
+from .joints import LINK_NAMES
 
 __all__ = [
     "BODY_HEIGHT_RATIO",
@@ -171,7 +172,7 @@ def mass_model(robot: Robot, servo: Servo | None = None) -> dict[str, Inertial]:
         body += [_point(servo_mass, hip) for hip in robot.hip_positions]
     model = {"base_link": _combine(body)}
     for i in range(n):
-        for k, (link, length) in enumerate(zip(("coxa", "femur", "tibia"), lengths, strict=True)):
+        for k, (link, length) in enumerate(zip(LINK_NAMES, lengths, strict=True)):
             parts = [_rod(per_length * length, length, shape.link_radius)]
             if servo_mass and k < 2:  # the femur and knee servos sit at the link's far end
                 parts.append(_point(servo_mass, np.array([length, 0.0, 0.0])))

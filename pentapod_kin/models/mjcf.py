@@ -11,13 +11,12 @@ import numpy as np
 from .._arrays import check_robot
 from ..kinematics import inverse
 from ..robot import Robot
-from ._xml import element, num, resolve_servo, to_text, vec
-from .joints import JOINT_AXES, joint_limits, to_joint_positions
+from ._xml import COLOURS, element, num, resolve_servo, to_text, vec
+from .joints import JOINT_AXES, LINK_NAMES, joint_limits, to_joint_positions
 from .mass import Inertial, geometry, mass_model
 
 __all__ = ["to_mjcf"]
 
-_LINKS = ("coxa", "femur", "tibia")
 #: Sites at the first three points of :func:`pentapod_kin.leg_points`, each at
 #: the origin of the coxa, femur and tibia body (the foot's at the tibia's end).
 _SITES = ("hip", "femur", "knee")
@@ -35,9 +34,8 @@ def _world(root: ET.Element) -> ET.Element:
     element(asset, "texture", name="grid", type="2d", builtin="checker", width="256",
             height="256", rgb1="0.55 0.6 0.65", rgb2="0.45 0.5 0.55")
     element(asset, "material", name="floor", texture="grid", texrepeat="8 8")
-    element(asset, "material", name="body", rgba="0.25 0.3 0.4 1")
-    element(asset, "material", name="leg", rgba="0.85 0.55 0.15 1")
-    element(asset, "material", name="foot", rgba="0.15 0.15 0.15 1")
+    for material, rgba in COLOURS.items():
+        element(asset, "material", name=material, rgba=rgba)
     world = element(root, "worldbody")
     element(world, "light", name="sun", pos="0 0 3", dir="0 0 -1", directional="true")
     element(world, "geom", name="floor", type="plane", size="0 0 0.05", material="floor")
@@ -96,7 +94,7 @@ def to_mjcf(robot: Robot, *, servo: Any = None) -> str:
         half = robot.mount_angles[i] / 2
         parent = element(base, "body", name=f"leg{i}_coxa", pos=vec(robot.hip_positions[i]),
                          quat=vec((math.cos(half), 0.0, 0.0, math.sin(half))))
-        for k, (link, length) in enumerate(zip(_LINKS, lengths, strict=True)):
+        for k, (link, length) in enumerate(zip(LINK_NAMES, lengths, strict=True)):
             body = parent if k == 0 else element(parent, "body", name=f"leg{i}_{link}",
                                                  pos=f"{num(lengths[k - 1])} 0 0")
             joint = element(body, "joint", name=f"leg{i}_{link}_joint", type="hinge",

@@ -8,14 +8,12 @@ from typing import Any
 
 from .._arrays import check_robot
 from ..robot import Robot
-from ._xml import element, num, resolve_servo, to_text, vec
-from .joints import JOINT_AXES, joint_limits
+from ._xml import COLOURS, element, num, resolve_servo, to_text, vec
+from .joints import JOINT_AXES, LINK_NAMES, joint_limits
 from .mass import Inertial, geometry, mass_model
 
 __all__ = ["to_urdf"]
 
-_LINKS = ("coxa", "femur", "tibia")
-_COLOURS = {"body": "0.25 0.3 0.4 1", "leg": "0.85 0.55 0.15 1", "foot": "0.15 0.15 0.15 1"}
 # a URDF cylinder's axis is its frame's z; the rods lie along x
 _ALONG_X = f"0 {num(math.pi / 2)} 0"
 
@@ -94,7 +92,7 @@ def to_urdf(robot: Robot, *, servo: Any = None) -> str:
     limits = joint_limits(robot).reshape(robot.n_legs, 3, 2)
     effort = num(0.0 if rating is None else rating.stall_torque)
     root = ET.Element("robot", name=f"pentapod_kin_{robot.n_legs}_legs")
-    for material, rgba in _COLOURS.items():
+    for material, rgba in COLOURS.items():
         element(element(root, "material", name=material), "color", rgba=rgba)
     base = element(root, "link", name="base_link")
     _inertial(base, inertials["base_link"])
@@ -104,7 +102,7 @@ def to_urdf(robot: Robot, *, servo: Any = None) -> str:
     for i in range(robot.n_legs):
         parent = "base_link"
         origin = (vec(robot.hip_positions[i]), f"0 0 {num(robot.mount_angles[i])}")
-        for k, (link, length) in enumerate(zip(_LINKS, lengths, strict=True)):
+        for k, (link, length) in enumerate(zip(LINK_NAMES, lengths, strict=True)):
             name = f"leg{i}_{link}"
             body = element(root, "link", name=name)
             _inertial(body, inertials[name])
