@@ -52,7 +52,7 @@ def _require(module):
 
 
 def _hexapod():
-    """A rectangular hexapod: hips on a 200 x 120 mm body, legs square to its sides."""
+    """A rectangular hexapod: corner hips on a 200 x 120 mm rectangle, corner legs at 45 deg."""
     hips = [[0.1, 0.06, 0], [0, 0.08, 0], [-0.1, 0.06, 0], [-0.1, -0.06, 0], [0, -0.08, 0],
             [0.1, -0.06, 0]]
     return pk.Robot(n_legs=6, hip_positions=hips, mount_angles=np.radians([45, 90, 135, 225,

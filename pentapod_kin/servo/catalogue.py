@@ -58,7 +58,7 @@ class Servo:
 
     @property
     def s_per_60deg(self) -> float:
-        """No-load speed as datasheets give it: seconds per 60 degrees."""
+        """No-load speed as datasheets give it, s per 60 degrees (to 12 decimals: the figure back)."""
         return round(_SIXTY_DEGREES / self.speed, 12)
 
 
