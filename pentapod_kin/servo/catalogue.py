@@ -58,7 +58,7 @@ class Servo:
 
     @property
     def s_per_60deg(self) -> float:
-        """No-load speed as datasheets give it, s per 60 degrees (to 12 decimals: the figure back)."""
+        """No-load speed as datasheets give it, s per 60 degrees (rounded to 12 decimals)."""
         return round(_SIXTY_DEGREES / self.speed, 12)
 
 
