@@ -16,7 +16,8 @@ exported models need one inertial block per link. The model:
   origin, of radius :func:`geometry`'s ``body_radius`` (the farthest hip from
   the body's z axis) and height ``body_height``; each link a solid rod of
   radius ``link_radius`` from its joint along its x axis. The foot is a point
-  (its sphere is drawn and collides, but carries no mass).
+  (its sphere, :data:`FOOT_RADIUS_RATIO` times the rods' radius, is drawn and
+  collides, but carries no mass).
 
 So the masses sum to ``robot.mass``, and every link's inertia (about its
 centre of mass) is positive definite: the rods and the cylinder have volume,
@@ -36,6 +37,7 @@ from .joints import LINK_NAMES
 
 __all__ = [
     "BODY_HEIGHT_RATIO",
+    "FOOT_RADIUS_RATIO",
     "LEG_MASS_FRACTION",
     "LINK_RADIUS_RATIO",
     "Geometry",
@@ -50,9 +52,12 @@ LEG_MASS_FRACTION = 0.3
 #: Height of the body cylinder as a fraction of its radius.
 BODY_HEIGHT_RATIO = 0.4
 
-#: Radius of the link rods (and of the foot sphere) as a fraction of the
-#: shortest of coxa, femur and tibia.
+#: Radius of the link rods as a fraction of the shortest of coxa, femur and tibia.
 LINK_RADIUS_RATIO = 0.2
+
+#: Radius of the foot sphere over that of the rods: larger, so that the foot,
+#: not the tibia's end, is what meets the ground.
+FOOT_RADIUS_RATIO = 1.5
 
 
 @dataclass(frozen=True)
@@ -109,7 +114,7 @@ def geometry(robot: Robot) -> Geometry:
     check_robot(robot)
     radius = float(np.hypot(robot.hip_positions[:, 0], robot.hip_positions[:, 1]).max())
     link = LINK_RADIUS_RATIO * min(robot.coxa, robot.femur, robot.tibia)
-    return Geometry(radius, BODY_HEIGHT_RATIO * radius, link, link)
+    return Geometry(radius, BODY_HEIGHT_RATIO * radius, link, FOOT_RADIUS_RATIO * link)
 
 
 def _combine(parts: list[tuple[float, np.ndarray, np.ndarray]]) -> Inertial:
