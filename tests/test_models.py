@@ -211,6 +211,9 @@ def test_mujoco_model_limits_mass_and_stand_key(robot_case):
     # feet at the neutral stance, each sphere resting on the floor
     np.testing.assert_allclose(feet[:, :2], robot.neutral_feet[:, :2], atol=1e-12)
     np.testing.assert_allclose(feet[:, 2], models.geometry(robot).foot_radius, atol=1e-12)
+    mujoco.mj_forward(model, data)
+    touching = {model.geom(g).name for c in data.contact[:data.ncon] for g in (c.geom1, c.geom2)}
+    assert touching <= {"floor"} | {f"leg{i}_foot" for i in range(robot.n_legs)}  # feet only
 
 
 # --- URDF readers -----------------------------------------------------------------------------
