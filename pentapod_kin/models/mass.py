@@ -13,8 +13,10 @@ exported models need one inertial block per link. The model:
   the body. Each leg's share is split over its coxa, femur and tibia in
   proportion to their lengths.
 - **Shapes**: the body is a solid cylinder about z, centred at the body
-  origin, of radius :func:`geometry`'s ``body_radius`` (the farthest hip from
-  the body's z axis) and height ``body_height``; each link a solid rod of
+  origin, of radius :func:`geometry`'s ``body_radius`` (the nearest hip's
+  distance from the body's z axis, so that no leg's links reach into it, but
+  at least twice the rods' radius) and height ``body_height``
+  (:data:`BODY_HEIGHT_RATIO` of the radius); each link a solid rod of
   radius ``link_radius`` from its joint along its x axis. The foot is a point
   (its sphere, :data:`FOOT_RADIUS_RATIO` times the rods' radius, is drawn and
   collides, but carries no mass).
@@ -112,8 +114,9 @@ def geometry(robot: Robot) -> Geometry:
     Geometry
     """
     check_robot(robot)
-    radius = float(np.hypot(robot.hip_positions[:, 0], robot.hip_positions[:, 1]).max())
     link = LINK_RADIUS_RATIO * min(robot.coxa, robot.femur, robot.tibia)
+    nearest = float(np.hypot(robot.hip_positions[:, 0], robot.hip_positions[:, 1]).min())
+    radius = max(nearest, 2.0 * link)
     return Geometry(radius, BODY_HEIGHT_RATIO * radius, link, FOOT_RADIUS_RATIO * link)
 
 
