@@ -249,3 +249,12 @@ class Footholds:
         now = margin(landed, support[0], walk.pose[0], walk.pose[1])
         best = int(np.argmax(out))
         return grid[best] if out[best] > now else None
+
+    def replan(self, walk: Walk, rule: ChordRule) -> None:
+        """Choose new footholds for the swings not yet far along, for a new command."""
+        for leg in np.flatnonzero(~walk.contact & walk.active & (walk.phase < 0.5)):
+            target = self.choose(walk, leg, walk.command, rule)
+            lift = self.clear_lift(walk, leg, target)
+            if self.swing_time(walk, leg, target, lift) >= 0:
+                walk.target_body[leg] = target
+                walk.swing_lift[leg] = lift

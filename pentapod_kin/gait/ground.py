@@ -16,6 +16,8 @@ import numpy as np
 from ..frames import pose_rotation, pose_to_body
 from ..terrain import Terrain, flat, is_flat
 from .params import GaitParams
+from .stability import landed_feet
+from .walk import Walk
 
 __all__ = ["Ground"]
 
@@ -119,6 +121,12 @@ class Ground:
         ring = world[:, None, :2] + self._ring
         around = self.height(ring[..., 0], ring[..., 1])
         return around.max(axis=1) <= world[:, 2] + self._params.edge_tolerance
+
+    def stance_pose(self, walk: Walk, stand_height: float, attitude: str) -> np.ndarray:
+        """Body ``z, roll, pitch`` standing over the working feet once the swings land."""
+        landed = np.empty_like(walk.feet)
+        landed_feet(walk.pose, walk.feet, walk.contact, walk.target_body, landed)
+        return self.plane_pose(landed[walk.active], walk.pose, stand_height, attitude)
 
     def plane_pose(self, landed: np.ndarray, pose: np.ndarray, stand_height: float,
                    attitude: str) -> np.ndarray:

@@ -35,7 +35,7 @@ from .crawl import Crawl
 from .footholds import Footholds
 from .ground import Ground
 from .params import GaitParams
-from .stability import landed_feet, margin
+from .stability import margin
 from .state import GaitState
 from .stepping import FreeGait, Stepping
 from .swing import (
@@ -211,7 +211,7 @@ command_timeout, touchdown_speed : optional
                 # points, the body at its standing pose over them
                 for _ in range(2):
                     w.feet = ground.world(w.pose, w.neutral)
-                    w.pose[2:5] = self._stance_pose()
+                    w.pose[2:5] = self._stance()
                 w.feet = ground.world(w.pose, w.neutral)
             return not ground.flat
         w.pose = _as_pose(start_pose, "start_pose")
@@ -223,7 +223,7 @@ command_timeout, touchdown_speed : optional
                 raise ValueError(f"start_feet must be finite of shape ({self._robot.n_legs}, "
                                  f"3), got {start_feet!r:.80}")
             w.feet = feet
-        error = self._stance_pose() - w.pose[2:5]
+        error = self._stance() - w.pose[2:5]
         return not ground.flat or bool(np.abs(error).max() > _SETTLED)
 
     def _stand_on_working_legs(self) -> None:
@@ -358,7 +358,7 @@ command_timeout, touchdown_speed : optional
             sense_touchdown(w, sensed, rise)
         if not np.array_equal(command, w.command):
             w.command = command
-            self._replan_swings()
+            self._footholds.replan(w, self._stepping.chord_rule)
         self._stepping.plan_lifts(w, command)
         twist = self._stepping.twist(w, command)
         # on uneven ground, or feeling for it, or from an unsettled start,
@@ -392,29 +392,16 @@ command_timeout, touchdown_speed : optional
         w.margin = float(margin(w.feet, w.contact, w.pose[0], w.pose[1]))
         self.t += self._dt
 
-    def _stance_pose(self) -> np.ndarray:
+    def _stance(self) -> np.ndarray:
         """Body ``z, roll, pitch`` standing over the working feet once the swings land."""
-        w = self._walk
-        landed = np.empty_like(w.feet)
-        landed_feet(w.pose, w.feet, w.contact, w.target_body, landed)
-        return self._ground.plane_pose(landed[w.active], w.pose, self._robot.stand_height,
-                                       self._params.attitude)
+        return self._ground.stance_pose(self._walk, self._robot.stand_height,
+                                        self._params.attitude)
 
     def _settle_body(self) -> None:
         """Ask this tick's change of body height and attitude, at the settling speeds."""
         w, p = self._walk, self._params
-        error = self._stance_pose() - w.pose[2:5]
+        error = self._stance() - w.pose[2:5]
         limit = np.array([p.settle_speed, p.tilt_speed, p.tilt_speed]) * self._dt
         w.settle[:] = np.clip(error, -limit, limit)
         if self._ground.flat and np.abs(error).max() <= _SETTLED:
             self._settling = False
-
-    def _replan_swings(self) -> None:
-        """Choose new footholds for the swings not yet far along, for a new command."""
-        w, footholds = self._walk, self._footholds
-        for leg in np.flatnonzero(~w.contact & w.active & (w.phase < 0.5)):
-            target = footholds.choose(w, leg, w.command, self._stepping.chord_rule)
-            lift = footholds.clear_lift(w, leg, target)
-            if footholds.swing_time(w, leg, target, lift) >= 0:
-                w.target_body[leg] = target
-                w.swing_lift[leg] = lift
