@@ -289,8 +289,8 @@ def check_disabled_leg(robot, traj, leg, ground=None):
 @pytest.mark.parametrize("leg", range(ROBOT.n_legs))
 def test_a_disabled_leg_is_tucked_up_and_the_others_crawl_and_turn(leg):
     robot = ROBOT.for_disabled_legs((leg,))
-    traj = simulate(robot, crawl_commands(), dt=DT, disabled_legs=(leg,),
-                    min_margin=DISABLED_MARGIN)
+    # no option but the disabled leg: the planner takes the crawl preset (5 mm margin)
+    traj = simulate(robot, crawl_commands(), dt=DT, disabled_legs=(leg,))
     check_trajectory(robot, traj, DT, DISABLED_MARGIN)
     check_disabled_leg(robot, traj, leg)
     legs = along_segments(pk.leg_points(robot, traj.angles))
