@@ -36,6 +36,13 @@ def _received(value: Any) -> str:
 
 def _as_real(value: Any, name: str) -> float:
     """``value`` as a float, refusing bools and non-numbers."""
+    kind = type(value)
+    if kind is float or kind is int or kind is np.float64:  # the common case, fast
+        try:
+            return float(value)
+        except OverflowError:  # an integer too large for a float
+            raise ValueError(f"{name} must be a real number of float range, got "
+                             f"{_received(value)}") from None
     if isinstance(value, (bool, np.bool_)):
         raise ValueError(f"{name} must be a real number, not a bool, got {value!r}")
     if isinstance(value, np.ndarray) and value.shape == ():

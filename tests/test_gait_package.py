@@ -236,7 +236,9 @@ def test_swing_point_matches_reference(u0, du, seed):
     u1 = u0 + du * (1.0 - u0)
     got = swing_point(u0, u1, x, y, z, tx, ty, tz, z0, lift, rise)
     want = reference.swing_point(u0, u1, (x, y, z), (tx, ty, tz), z0, lift, rise)
-    np.testing.assert_allclose(got, want, rtol=0, atol=1e-14)
+    # the kernel's Horner form and the reference's powers round differently, and the
+    # remaining-distance fraction divides by (1 - progress): 1e-10 m (0.1 nm) slack
+    np.testing.assert_allclose(got, want, rtol=0, atol=1e-10)
 
 
 @pytest.mark.parametrize("seed", range(4))
