@@ -26,7 +26,7 @@ def real_array(value: Any, name: str) -> np.ndarray:
 
 def finite(a: np.ndarray, name: str) -> np.ndarray:
     """Return ``a``, or raise ValueError naming it if it holds NaN or an infinity."""
-    if not np.all(np.isfinite(a)):
+    if not np.isfinite(a).all():  # the method: np.all() costs a microsecond more per call
         raise ValueError(f"{name} must be finite, got {a.tolist()}")
     return a
 
