@@ -46,9 +46,9 @@ def _ik_rows(robot: Robot) -> list[str]:
     b, c = robot.femur, robot.tibia
     rows = []
     for leg in range(robot.n_legs):
-        gamma = float(robot.mount_angles[leg])
+        gamma = math.remainder(float(robot.mount_angles[leg]), 2.0 * math.pi)
         hip = robot.hip_positions[leg]
-        values = [hip[0], hip[1], hip[2], math.cos(gamma), math.sin(gamma), robot.coxa,
+        values = [hip[0], hip[1], hip[2], gamma, robot.coxa,
                   b * b + c * c, b * b - c * c, (b - c) ** 2, (b + c) ** 2,
                   clamp * 2.0 * b * c, clamp * clamp * 4.0 * b * b]
         rows.append(f"    {{{_floats(np.array(values))},\n"
