@@ -4,10 +4,10 @@
  *
  * Runs ELF on an emulated ATmega2560 at 16 MHz for CYCLES cycles. BYTES_FILE
  * holds lines "CYCLE HEX": the bytes of HEX reach USART0 one per byte time
- * (10 bits at the firmware's 117647 baud) from CYCLE on. Prints to stdout:
+ * (BYTE_CYCLES) from CYCLE on. Prints to stdout:
  *   E cycle channel level    every edge of the 15 servo pins
  *   G cycle value            every write to GPIOR0 (the firmware's marks)
- *   I cycle vector state     gap/frame interrupt pending (P) and running (R)
+ *   I cycle vector P|R level  timer 1 and USART0 receive interrupts pending, running
  * With POSES_FILE (lines "leg x y z") and the data addresses of the IK
  * bench's variables it feeds one pose per solve and prints
  *   K leg ok theta phi alpha cycles
@@ -25,7 +25,9 @@
 #include <sim_interrupts.h>
 #include <sim_irq.h>
 
-#define BYTE_CYCLES 1360u /* 10 bits of 136 cycles (UBRR 16, U2X) */
+/* One byte at the firmware's 117647 baud as simavr's UART paces it: 11 bit
+ * times of 136 cycles (UBRR 16, U2X), a little slower than the line's 10. */
+#define BYTE_CYCLES 1496u
 #define GPIOR0_ADDR 0x3E
 #define MAX_BYTES (1u << 20)
 
@@ -54,9 +56,10 @@ static void on_pin(struct avr_irq_t *irq, uint32_t value, void *param)
 
 static void on_interrupt(struct avr_irq_t *irq, uint32_t value, void *param)
 {
-    int vector = (int)(intptr_t)param;
-    char what = (irq->irq == AVR_INT_IRQ_PENDING) ? 'P' : 'R';
-    printf("I %" PRIu64 " %d %c%u\n", (uint64_t)avr->cycle, vector, what, value);
+    (void)irq;
+    int vector = (int)(intptr_t)param >> 1;
+    char what = ((intptr_t)param & 1) ? 'R' : 'P';
+    printf("I %" PRIu64 " %d %c %u\n", (uint64_t)avr->cycle, vector, what, value);
 }
 
 static int next_pose(void)
@@ -166,13 +169,13 @@ int main(int argc, char **argv)
         avr_irq_t *pin = avr_io_getirq(avr, AVR_IOCTL_IOPORT_GETIRQ(port), ch < 8 ? ch : ch - 8);
         avr_irq_register_notify(pin, on_pin, (void *)(intptr_t)ch);
     }
-    const int vectors[] = {17, 18}; /* TIMER1_COMPA, TIMER1_COMPB */
-    for (int i = 0; i < 2; i++) {
+    const int vectors[] = {17, 18, 25}; /* TIMER1_COMPA, TIMER1_COMPB, USART0_RX */
+    for (int i = 0; i < 3; i++) {
         avr_irq_t *irq = avr_get_interrupt_irq(avr, (uint8_t)vectors[i]);
         avr_irq_register_notify(irq + AVR_INT_IRQ_PENDING, on_interrupt,
-                                (void *)(intptr_t)vectors[i]);
+                                (void *)(intptr_t)(vectors[i] << 1));
         avr_irq_register_notify(irq + AVR_INT_IRQ_RUNNING, on_interrupt,
-                                (void *)(intptr_t)vectors[i]);
+                                (void *)(intptr_t)(vectors[i] << 1 | 1));
     }
     avr_register_io_write(avr, GPIOR0_ADDR, on_gpior, NULL);
 

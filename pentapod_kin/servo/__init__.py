@@ -34,12 +34,15 @@ from ..robot import JOINT_NAMES
 from .budget import FU3_ANGLE_TOLERANCE, TimingBudget, timing_error_budget
 from .calibration import pulse_us_from_servo_angle, servo_angle_from_pulse_us
 from .catalogue import SERVOS, Servo, get_servo
+from .interrupt import ATMEGA2560_INTERRUPT, InterruptModel
 from .schedule import InterruptTable, Schedule, timer_tick_us, two_timer_schedule
 from .servo_map import ServoMap
 from .slew import SlewStep, slew_limit, slew_max_step
 
 __all__ = [
+    "ATMEGA2560_INTERRUPT",
     "FU3_ANGLE_TOLERANCE",
+    "InterruptModel",
     "InterruptTable",
     "JOINT_NAMES",
     "SERVOS",

@@ -9,6 +9,7 @@ import numpy as np
 
 from .._scalars import non_negative, positive
 from ._checks import readonly
+from .interrupt import InterruptModel
 from .servo_map import ServoMap, _check_servo_map
 
 __all__ = ["FU3_ANGLE_TOLERANCE", "TimingBudget", "timing_error_budget"]
@@ -24,17 +25,22 @@ class TimingBudget:
     Attributes
     ----------
     quantisation_us : float
-        Rounding to the tick, ``tick_us / 2``.
+        Rounding to the tick, ``tick_us / 2`` (with an interrupt model: to its
+        ``resolution_us``, half of it).
     merge_us : float
         Worst shift merging adds: a chain of every channel, each gap just
         under ``min_gap_us``, lowered at its middle.
     pulse_error_us : float
-        Their sum, a bound on ``Schedule.max_error_us`` that is reached.
+        The sum of the terms: a bound on ``Schedule.max_error_us`` that is
+        reached, and with an interrupt model on every high time at the pins.
     angle_error_rad : ndarray, shape (n_legs, 3)
         ``pulse_error_us`` as a joint angle error through each servo's
         calibration, radians.
     tolerance_rad : float
         FU3's tolerance, :data:`FU3_ANGLE_TOLERANCE`.
+    jitter_us : float
+        With an interrupt model, its :attr:`InterruptModel.jitter_us`: where
+        the wait loop sees the rise and the fall; 0 otherwise.
     """
 
     quantisation_us: float
@@ -42,6 +48,7 @@ class TimingBudget:
     pulse_error_us: float
     angle_error_rad: np.ndarray
     tolerance_rad: float = FU3_ANGLE_TOLERANCE
+    jitter_us: float = 0.0
 
     @property
     def worst_angle_error_rad(self) -> float:
@@ -55,7 +62,8 @@ class TimingBudget:
 
 
 def timing_error_budget(
-    servo_map: ServoMap, tick_us: float = 0.5, min_gap_us: float = 0.0
+    servo_map: ServoMap, tick_us: float = 0.5, min_gap_us: float = 0.0,
+    interrupt: InterruptModel | None = None,
 ) -> TimingBudget:
     """Worst joint angle error that timer quantisation and event merging add.
 
@@ -67,6 +75,10 @@ def timing_error_budget(
         Timer tick, microseconds.
     min_gap_us : float, default 0.0
         As in :func:`two_timer_schedule`.
+    interrupt : InterruptModel, optional
+        The budget of the schedule :func:`two_timer_schedule` builds with this
+        model, as the firmware plays it: half its ``resolution_us`` of
+        rounding, no merging, and its ``jitter_us``.
 
     Returns
     -------
@@ -75,10 +87,11 @@ def timing_error_budget(
     Raises
     ------
     TypeError
-        If ``servo_map`` is not a ServoMap.
+        If ``servo_map`` is not a ServoMap or ``interrupt`` not an InterruptModel.
     ValueError
         If ``tick_us`` is not a positive finite number or ``min_gap_us`` not
-        a non-negative one (bools are refused).
+        a non-negative one (bools are refused), or as :func:`two_timer_schedule`
+        with ``interrupt``.
 
     Notes
     -----
@@ -92,6 +105,8 @@ def timing_error_budget(
     _check_servo_map(servo_map)
     tick = positive(tick_us, "tick_us")
     gap = non_negative(min_gap_us, "min_gap_us")
+    if interrupt is not None:
+        return _interrupt_budget(servo_map, tick, gap, interrupt)
     merging_gap = max(math.ceil(gap / tick) - 1, 0)
     pulse_span = math.ceil(
         (servo_map.pulse_range_us[..., 1].max() - servo_map.pulse_range_us[..., 0].min()) / tick
@@ -105,4 +120,23 @@ def timing_error_budget(
         merge_us=merge,
         pulse_error_us=total,
         angle_error_rad=readonly(total / servo_map._us_per_rad),
+    )
+
+
+def _interrupt_budget(servo_map: ServoMap, tick: float, gap: float,
+                      interrupt: InterruptModel) -> TimingBudget:
+    """:func:`timing_error_budget` of a schedule built with ``interrupt``."""
+    if not isinstance(interrupt, InterruptModel):
+        raise TypeError(f"interrupt must be an InterruptModel, got {type(interrupt).__name__}")
+    interrupt.check_tick(tick)
+    if gap != 0.0:
+        raise ValueError(f"min_gap_us must be 0 with an interrupt model, got {gap!r}")
+    quantisation = interrupt.resolution_us / 2
+    total = quantisation + interrupt.jitter_us
+    return TimingBudget(
+        quantisation_us=quantisation,
+        merge_us=0.0,
+        pulse_error_us=total,
+        angle_error_rad=readonly(total / servo_map._us_per_rad),
+        jitter_us=interrupt.jitter_us,
     )

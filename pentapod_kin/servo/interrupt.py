@@ -45,7 +45,9 @@ class InterruptModel:
         ``0 .. poll_cycles - 1`` cycles after its tick.
     isr_cycles : int
         Measured length of a one-event gap interrupt, compare match to
-        return, CPU cycles.
+        return, CPU cycles (``lead_ticks`` of waiting included).
+    exit_cycles : int
+        Measured cycles from a gap interrupt's last port write to its return.
 
     Raises
     ------
@@ -60,6 +62,7 @@ class InterruptModel:
     step_cycles: int
     poll_cycles: int
     isr_cycles: int
+    exit_cycles: int
 
     def __post_init__(self) -> None:
         positive(self.clock_hz, "clock_hz")
@@ -69,6 +72,7 @@ class InterruptModel:
         integer(self.step_cycles, "step_cycles", low=1)
         integer(self.poll_cycles, "poll_cycles", low=1)
         integer(self.isr_cycles, "isr_cycles", low=1)
+        integer(self.exit_cycles, "exit_cycles", low=1)
 
     @property
     def jitter_us(self) -> float:
@@ -106,14 +110,23 @@ class InterruptModel:
         return tick
 
 
-#: The generated ATmega2560 firmware at 16 MHz, 0.5 us ticks, as measured in
-#: the simavr emulator (``bench/bench_firmware.py``).
+#: The generated ATmega2560 firmware at 16 MHz with 0.5 us ticks, measured in
+#: the simavr emulator (``tests/test_firmware.py``, ``bench/bench_firmware.py``).
+#: The lead covers the interrupt's entry (about 70 cycles to its wait loop),
+#: a USART receive interrupt it may have to wait for (62) and the instruction
+#: under way (up to 5): 137 of its 192 cycles. The group gap leaves the
+#: interrupt 8 ticks (64 cycles) from its last event to arm the next compare
+#: (it takes 20): a compare that fires during the last 4 cycles of the return
+#: only delays the next entry, inside the lead. It also bounds a gap
+#: interrupt to 14 x 31 ticks (217 us), under the 3 bytes (255 us) that USART0
+#: can hold before it overruns.
 ATMEGA2560_INTERRUPT = InterruptModel(
     clock_hz=16e6,
     resolution_us=1.0,
     lead_ticks=24,
-    group_gap_ticks=40,
+    group_gap_ticks=32,
     step_cycles=14,
     poll_cycles=5,
-    isr_cycles=150,
+    isr_cycles=256,
+    exit_cycles=68,
 )

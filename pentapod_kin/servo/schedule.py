@@ -9,6 +9,7 @@ import numpy as np
 
 from .._scalars import integer, non_negative, positive, real
 from ._checks import finite, readonly, real_array
+from .interrupt import InterruptModel
 
 __all__ = ["InterruptTable", "Schedule", "timer_tick_us", "two_timer_schedule"]
 
@@ -65,12 +66,21 @@ class InterruptTable:
         interrupt, then the gaps.
     pin_masks : ndarray of uint64, shape (n_events,)
         Bit ``c`` is set where channel ``c`` falls at that event.
+    compare_ticks : ndarray of int64, shape (n_interrupts,), or None
+        With ``interrupts=True``: the count, in ticks from the frame start,
+        at which each gap interrupt is armed (its first event less the
+        model's ``lead_ticks``).
+    events_per_interrupt : ndarray of int64, shape (n_interrupts,), or None
+        With ``interrupts=True``: how many events each gap interrupt plays,
+        in order.
     """
 
     tick_us: float
     frame_ticks: int
     periods_ticks: np.ndarray
     pin_masks: np.ndarray
+    compare_ticks: np.ndarray | None = None
+    events_per_interrupt: np.ndarray | None = None
 
 
 @dataclass(frozen=True, eq=False)
@@ -95,6 +105,10 @@ class Schedule:
     frame_us, tick_us, min_gap_us : float
         The frame (timer-1 period), the timer tick and the shortest gap
         allowed between events, microseconds.
+    interrupt : InterruptModel or None
+        The interrupt model it was built for (None: an ideal interrupt).
+    interrupt_of_event : ndarray of intp, shape (n_events,), or None
+        With a model: which gap interrupt plays each event, from 0.
     """
 
     pulses_us: np.ndarray
@@ -106,6 +120,8 @@ class Schedule:
     frame_us: float
     tick_us: float
     min_gap_us: float
+    interrupt: InterruptModel | None = None
+    interrupt_of_event: np.ndarray | None = None
 
     @property
     def max_error_us(self) -> float:
@@ -153,7 +169,8 @@ class Schedule:
         return np.mod(t, self.frame_us)[..., None] < self.fall_us
 
     def interrupt_table(
-        self, timer_hz: float = 16e6, prescaler: int = 8, counter_bits: int = 16
+        self, timer_hz: float = 16e6, prescaler: int = 8, counter_bits: int = 16,
+        *, interrupts: bool = False,
     ) -> InterruptTable:
         """Periods in timer ticks and pin bitmasks, as a microcontroller loads them.
 
@@ -165,6 +182,10 @@ class Schedule:
             Clock divider of both timers.
         counter_bits : int, default 16
             Width of the timer counters; every period must fit.
+        interrupts : bool, default False
+            Also give when each gap interrupt is armed and how many events it
+            plays (``compare_ticks``, ``events_per_interrupt``), as the
+            schedule's interrupt model runs them.
 
         Returns
         -------
@@ -177,7 +198,8 @@ class Schedule:
             schedule with ``tick_us=timer_tick_us(timer_hz, prescaler)``), a
             period does not fit the counter, there are more than 64 channels,
             or an option is out of range (as :func:`timer_tick_us`;
-            ``counter_bits`` an integer in 1..62).
+            ``counter_bits`` an integer in 1..62), or ``interrupts`` is
+            asked of a schedule built without an interrupt model.
         """
         tick = timer_tick_us(timer_hz, prescaler)
         counter_bits = integer(counter_bits, "counter_bits", low=1, high=62)
@@ -201,11 +223,24 @@ class Schedule:
         bits = np.left_shift(np.uint64(1), np.arange(n, dtype=np.uint64))
         masks = np.zeros(self.n_events, dtype=np.uint64)
         np.bitwise_or.at(masks, self.event_of_channel, bits)
+        compare = per_interrupt = None
+        if interrupts is not False:
+            if interrupts is not True:
+                raise ValueError(f"interrupts must be True or False, got {interrupts!r}")
+            if self.interrupt is None or self.interrupt_of_event is None:
+                raise ValueError("interrupts=True needs a schedule built with an interrupt "
+                                 "model (two_timer_schedule(..., interrupt=...)), got none")
+            starts = np.flatnonzero(np.diff(self.interrupt_of_event, prepend=-1))
+            event_ticks = np.cumsum(whole[:-1])
+            compare = readonly(event_ticks[starts] - self.interrupt.lead_ticks)
+            per_interrupt = readonly(np.diff(starts, append=self.n_events).astype(np.int64))
         return InterruptTable(
             tick_us=tick,
             frame_ticks=int(whole[-1]),
             periods_ticks=readonly(whole[:-1]),
             pin_masks=readonly(masks),
+            compare_ticks=compare,
+            events_per_interrupt=per_interrupt,
         )
 
 
@@ -253,6 +288,7 @@ def two_timer_schedule(
     tick_us: float = 0.5,
     min_gap_us: float = 0.0,
     valid_us: tuple[float, float] = (500.0, 2500.0),
+    interrupt: InterruptModel | None = None,
 ) -> Schedule:
     """Build the timer-2 events of one frame that lower every channel at its pulse width.
 
@@ -275,6 +311,13 @@ def two_timer_schedule(
     valid_us : (float, float), default (500.0, 2500.0)
         Inclusive range a pulse must be in, microseconds; ``tick_us <= low``
         and ``high <= frame_us - max(tick_us, min_gap_us)``.
+    interrupt : InterruptModel, optional
+        Describe the firmware of :mod:`pentapod_kin.firmware` instead of an
+        ideal interrupt (see :mod:`pentapod_kin.servo.interrupt`): pulses are
+        rounded to the model's ``resolution_us``, only equal ticks share an
+        event (``min_gap_us`` must be 0), every channel falls at its own tick,
+        and events closer than ``group_gap_ticks`` are played by one gap
+        interrupt (:attr:`Schedule.interrupt_of_event`).
 
     Returns
     -------
@@ -300,6 +343,14 @@ def two_timer_schedule(
     frame = positive(frame_us, "frame_us")
     tick = positive(tick_us, "tick_us")
     gap = non_negative(min_gap_us, "min_gap_us")
+    if interrupt is not None:
+        if not isinstance(interrupt, InterruptModel):
+            raise TypeError(f"interrupt must be an InterruptModel, got "
+                            f"{type(interrupt).__name__}")
+        interrupt.check_tick(tick)
+        if gap != 0.0:
+            raise ValueError(f"min_gap_us must be 0 with an interrupt model (each channel "
+                             f"falls at its own tick), got {min_gap_us!r}")
     lo, hi = _valid_range(valid_us, frame, tick, gap)
     p = real_array(pulses_us, "pulses_us")
     if p.ndim != 1 or p.size == 0:
@@ -307,7 +358,9 @@ def two_timer_schedule(
                          f"{p.shape}")
     p = readonly(p.copy())
 
-    ticks = np.rint(p / tick)
+    played = p if interrupt is None else np.rint(p / interrupt.resolution_us) * (
+        interrupt.resolution_us)
+    ticks = np.rint(played / tick)
     order = ticks.argsort(kind="stable")
     # NaN sorts last and fails both comparisons: this checks every pulse
     if not (lo <= p[order[0]] and p[order[-1]] <= hi):
@@ -324,6 +377,10 @@ def two_timer_schedule(
     periods[0] = times[0]
     np.subtract(event_ticks[1:], event_ticks[:-1], out=periods[1:])
     periods[1:] *= tick
+    groups = None
+    if interrupt is not None:
+        opens = np.diff(event_ticks, prepend=-np.inf) >= interrupt.group_gap_ticks
+        groups = readonly(np.cumsum(opens) - 1)
     return Schedule(
         pulses_us=p,
         fall_us=readonly(times[event_of_channel]),
@@ -334,4 +391,6 @@ def two_timer_schedule(
         frame_us=frame,
         tick_us=tick,
         min_gap_us=gap,
+        interrupt=interrupt,
+        interrupt_of_event=groups,
     )

@@ -34,8 +34,8 @@ static uint16_t has_width;
 
 void link_init(void)
 {
-    UBRR0 = 16; /* 16 MHz / (8 * 17) = 117647 baud, 2.1 % from 115200 */
-    UCSR0A = _BV(U2X0);
+    UCSR0A = _BV(U2X0); /* first: the baud rate follows UBRR0 with it */
+    UBRR0 = 16;         /* 16 MHz / (8 * 17) = 117647 baud, 2.1 % from 115200 */
     UCSR0C = _BV(UCSZ01) | _BV(UCSZ00); /* 8N1 */
     UCSR0B = _BV(RXEN0) | _BV(RXCIE0);
 }

@@ -80,14 +80,15 @@ static void build(schedule_t *s, const uint16_t *width_us, uint16_t has)
         uint16_t tick = RISE_TICK + 2u * width_us[order[k]];
         if (events > 0 && tick == last) {
             events--; /* same tick: one event lowers both */
-        } else if (events == 0 || tick - last >= GROUP_GAP_TICKS) {
-            s->group[groups].compare = tick - LEAD_TICKS;
-            s->group[groups].first = events;
-            s->group[groups].count = 0;
-            groups++;
-        }
-        if (events == 0 || tick != last)
+        } else {
+            if (events == 0 || tick - last >= GROUP_GAP_TICKS) {
+                s->group[groups].compare = tick - LEAD_TICKS;
+                s->group[groups].first = events;
+                s->group[groups].count = 0;
+                groups++;
+            }
             s->group[groups - 1].count++;
+        }
         s->event[events].tick_lo = (uint8_t)tick;
         s->event[events].port_a = (uint8_t)pins;
         s->event[events].port_c = (uint8_t)(pins >> 8);
