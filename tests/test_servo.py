@@ -10,7 +10,9 @@ from hypothesis import strategies as st
 
 import pentapod_kin as pk
 from pentapod_kin.servo import (
+    ATMEGA2560_INTERRUPT,
     FU3_ANGLE_TOLERANCE,
+    InterruptModel,
     ServoMap,
     pulse_us_from_servo_angle,
     servo_angle_from_pulse_us,
@@ -216,6 +218,66 @@ def test_merge_at_middle_of_group():
     assert s.times_us.tolist() == [1250.0, 2000.0]
     assert s.merge_error_us == 250.0
     assert s.max_error_us == 250.0
+
+
+# ------------------------------------------------- the firmware's interrupt model
+
+
+@given(pulses=st.lists(st.floats(1000.0, 2000.0), min_size=N_CHANNELS, max_size=N_CHANNELS))
+def test_interrupt_model_schedule_plays_each_channel_at_its_own_tick(pulses):
+    model = ATMEGA2560_INTERRUPT
+    p = np.array(pulses)
+    s = two_timer_schedule(p, valid_us=(1000.0, 2000.0), interrupt=model)
+    whole = np.rint(p)  # the firmware plays whole microseconds
+    np.testing.assert_array_equal(s.fall_us, whole)
+    assert s.max_error_us <= 0.5
+    # only equal widths share an event; distinct events are at least 2 ticks apart
+    assert np.all(np.diff(s.times_us) >= 1.0)
+    ticks = s.times_us / s.tick_us
+    opens = np.diff(ticks, prepend=-np.inf) >= model.group_gap_ticks
+    np.testing.assert_array_equal(s.interrupt_of_event, np.cumsum(opens) - 1)
+    table = s.interrupt_table(interrupts=True)
+    starts = np.flatnonzero(opens)
+    np.testing.assert_array_equal(table.compare_ticks, ticks[starts] - model.lead_ticks)
+    assert table.events_per_interrupt.sum() == s.n_events
+    budget = timing_error_budget(SERVOS, interrupt=model)
+    assert s.max_error_us <= budget.quantisation_us
+    assert budget.pulse_error_us == 0.5 + model.jitter_us
+
+
+def test_interrupt_model_keeps_fu3_and_defaults():
+    budget = timing_error_budget(SERVOS, interrupt=ATMEGA2560_INTERRUPT)
+    assert budget.merge_us == 0.0
+    assert budget.jitter_us == 0.25  # 4 cycles at 16 MHz
+    assert math.degrees(budget.worst_angle_error_rad) == pytest.approx(0.135, abs=1e-3)
+    assert budget.within_tolerance
+    # without a model nothing changes
+    s = two_timer_schedule(TABLE5_US)
+    assert s.interrupt is None and s.interrupt_of_event is None
+    table = s.interrupt_table()
+    assert table.compare_ticks is None and table.events_per_interrupt is None
+    assert timing_error_budget(SERVOS).jitter_us == 0.0
+
+
+def test_bad_interrupt_model_input():
+    model = ATMEGA2560_INTERRUPT
+    with pytest.raises(ValueError, match="min_gap_us must be 0"):
+        two_timer_schedule(TABLE5_US, min_gap_us=5.0, interrupt=model)
+    with pytest.raises(ValueError, match="tick_us must divide"):
+        two_timer_schedule(TABLE5_US, tick_us=0.3, interrupt=model)
+    with pytest.raises(TypeError, match="InterruptModel, got dict"):
+        two_timer_schedule(TABLE5_US, interrupt={})
+    with pytest.raises(TypeError, match="InterruptModel, got str"):
+        timing_error_budget(SERVOS, interrupt="atmega")
+    with pytest.raises(ValueError, match="needs a schedule built with an interrupt model"):
+        two_timer_schedule(TABLE5_US).interrupt_table(interrupts=True)
+    with pytest.raises(ValueError, match="interrupts must be True or False, got 1"):
+        two_timer_schedule(TABLE5_US, interrupt=model).interrupt_table(interrupts=1)
+    with pytest.raises(ValueError, match="group_gap_ticks must be an integer in"):
+        InterruptModel(16e6, 1.0, 24, 10, 14, 5, 256, 68)
+    with pytest.raises(ValueError, match="closer than the loop's 20 cycles"):
+        two_timer_schedule(TABLE5_US, interrupt=InterruptModel(16e6, 1.0, 24, 32, 20, 5,
+                                                               256, 68))
 
 
 # ---------------------------------------------------------------- timing budget
