@@ -254,38 +254,42 @@ def test_widths_hold_then_servos_go_limp(fw):
     print(f"widths held {held_s:.2f} s after the last valid frame, then pins low")
 
 
+def gap_interrupts(result):
+    """``(compare match, return)`` cycles of every gap interrupt that ran."""
+    running = [(c, level) for c, v, kind, level in result.interrupts if v == 18 and kind == "R"]
+    return [(a, b) for (a, up), (b, _) in zip(running, running[1:], strict=False) if up]
+
+
 def test_interrupt_model_matches_the_emulator(fw):
     model = ATMEGA2560_INTERRUPT
     rng = np.random.default_rng(13)
     w = rng.integers(1000, 2001, N_CH).astype(np.float64)
     result = run(fw, START + 6 * FRAME_CYCLES, [(START, encode_pulse_frame(1, w))])
-    rises = sorted({r for r, _ in result.pulses(0)})
-    running = [(c, level) for c, v, kind, level in result.interrupts if v == 18 and kind == "R"]
-    pending = [c for c, level in running if level]
-    done = [c for c, level in running if not level]
     schedule = two_timer_schedule(w, valid_us=(1000.0, 2000.0), interrupt=model)
     table = schedule.interrupt_table(interrupts=True)
-    per_frame = len(table.compare_ticks)
+    runs = gap_interrupts(result)
+    rises = [r for r, _ in result.pulses(0)]
+    # edges by event: the PORTC pins follow the PORTA ones one cycle later
+    edges = sorted({c for ch in range(N_CH) for c, _ in result.edges[ch]})
+    events = [c for c in edges if c - 1 not in edges]
     for rise in rises[:-1]:
-        assert sum(rise < p < rise + FRAME_CYCLES for p in pending) == per_frame
-    compare = [c for c, v, kind, level in result.interrupts
-               if v == 18 and kind == "P" and level and c > rises[0]]
-    # the compares fall on the table's ticks (the rise leaves the wait loop
-    # a few cycles after its own tick)
-    first = np.array(compare[:per_frame]) - rises[0]
-    assert np.abs(np.diff(first) - np.diff(table.compare_ticks) * TICK_CYCLES).max() < TICK_CYCLES
-    assert abs(table.compare_ticks[0] * TICK_CYCLES - first[0]) < 2 * TICK_CYCLES
-    pending = compare
-    falls = sorted({e[0] for c in range(N_CH) for e in result.edges[c] if e[1] == 0})
-    lengths = [d - p for p, d in zip(pending, done, strict=False)]
-    one_event = [ln for ln, p in zip(lengths, pending, strict=False)
-                 if sum(p < f < p + ln for f in falls) == 1]
-    assert abs(max(one_event) - model.isr_cycles) < TICK_CYCLES
-    exits = [d - max(f for f in falls if p < f < d) for p, d in zip(pending, done, strict=False)]
+        frame = [(a, b) for a, b in runs if rise - TICK_CYCLES * model.lead_ticks - 16 < a
+                 < rise + FRAME_CYCLES - TICK_CYCLES * model.lead_ticks - 16]
+        # the rise is a gap interrupt of its own, then the table's interrupts
+        assert len(frame) == len(table.compare_ticks) + 1
+        played = [sum(a < e < b for e in events) for a, b in frame]
+        assert played == [1, *table.events_per_interrupt.tolist()]
+        # armed on the table's ticks, counted from the rise
+        armed = np.array([a for a, _ in frame[1:]]) - rise
+        assert np.abs(armed - table.compare_ticks * TICK_CYCLES).max() < 2 * TICK_CYCLES
+    one_event = [(a, b) for a, b in runs if sum(a < e < b for e in events) == 1]
+    lengths = [b - a for a, b in one_event]
+    exits = [b - max(e for e in events if a < e < b) for a, b in one_event]
+    assert abs(max(lengths) - model.isr_cycles) < TICK_CYCLES
     assert max(exits) <= model.exit_cycles
-    print(f"gap interrupt: {per_frame} per frame, one-event length {min(one_event)}.."
-          f"{max(one_event)} cycles (model {model.isr_cycles}), last write to return "
-          f"{max(exits)} (model {model.exit_cycles})")
+    print(f"gap interrupt: {len(table.compare_ticks)} per frame and the rise, one-event "
+          f"length {min(lengths)}..{max(lengths)} cycles (model {model.isr_cycles}), last "
+          f"write to return {min(exits)}..{max(exits)} (model {model.exit_cycles})")
 
 
 def test_ik_on_the_mcu_matches_pk_inverse(fw):

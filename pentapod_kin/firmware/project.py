@@ -24,8 +24,10 @@ TEMPLATES = ("Makefile", "firmware.h", "main.c", "pwm.c", "link.c", "ik.c", "ikb
 #: reachable: a few float32 roundings of the law of cosines (2**-17, 7.6e-6).
 ACOS_CLAMP_FLOAT = 2.0**-17
 
-#: Timer ticks after the frame interrupt's compare at which every pin rises.
-RISE_TICK = 96
+#: Timer tick (from the counter's wrap at the frame interrupt) at which every
+#: pin rises: the first gap interrupt is armed ``lead_ticks`` before it, after
+#: the frame interrupt (about 100 cycles) has armed it.
+RISE_TICK = 48
 
 #: 20 ms frames without a valid frame after which the pins go low (1.0 s).
 LIMP_FRAMES = 50

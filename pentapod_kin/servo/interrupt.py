@@ -115,11 +115,10 @@ class InterruptModel:
 #: The lead covers the interrupt's entry (about 70 cycles to its wait loop),
 #: a USART receive interrupt it may have to wait for (62) and the instruction
 #: under way (up to 5): 137 of its 192 cycles. The group gap leaves the
-#: interrupt 8 ticks (64 cycles) from its last event to arm the next compare
-#: (it takes 20): a compare that fires during the last 4 cycles of the return
-#: only delays the next entry, inside the lead. It also bounds a gap
-#: interrupt to 14 x 31 ticks (217 us), under the 3 bytes (255 us) that USART0
-#: can hold before it overruns.
+#: interrupt 8 ticks (64 cycles) from its last event to the next compare: it
+#: arms that compare 20 cycles after its last event and returns after 63. It
+#: also bounds a gap interrupt to 14 x 31 ticks (217 us), under the 3 bytes
+#: (255 us) that USART0 can hold before it overruns.
 ATMEGA2560_INTERRUPT = InterruptModel(
     clock_hz=16e6,
     resolution_us=1.0,
@@ -127,6 +126,6 @@ ATMEGA2560_INTERRUPT = InterruptModel(
     group_gap_ticks=32,
     step_cycles=14,
     poll_cycles=5,
-    isr_cycles=256,
-    exit_cycles=68,
+    isr_cycles=253,
+    exit_cycles=63,
 )

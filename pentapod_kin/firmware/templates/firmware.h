@@ -32,13 +32,11 @@ typedef struct {
     uint8_t count;
 } group_t;
 
-/* What the timer interrupts play in one 20 ms frame. */
+/* What the gap interrupts play in one 20 ms frame: the rise, then the falls. */
 typedef struct {
-    uint8_t rise_a;
-    uint8_t rise_c;
     uint8_t n_groups;
-    group_t group[N_CH];
-    event_t event[N_CH];
+    group_t group[N_CH + 1];
+    event_t event[N_CH + 1];
 } schedule_t;
 
 /* Counts of what the link has seen; they only grow (wrap at 65536). */

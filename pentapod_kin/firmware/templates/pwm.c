@@ -1,13 +1,14 @@
 /* Two-interrupt servo PWM on timer 1 (0.5 us ticks, 20 ms frames).
  *
- * Compare A ends each frame: the frame interrupt swaps in a schedule built by
- * the main loop, raises every pin that has a width at tick RISE_TICK and arms
- * compare B for the first gap interrupt. Each gap interrupt is armed
- * LEAD_TICKS before its first event and plays its events by waiting on the
- * counter and writing both ports at each event's own tick; an event less
- * than GROUP_GAP_TICKS after the one before stays in the same interrupt. The
- * rise and every fall leave the same wait loop, so the loop's latency cancels
- * in each pin's high time. */
+ * Compare A ends each frame (TOP = OCR1A): the frame interrupt swaps in a
+ * schedule built by the main loop and arms compare B for the first gap
+ * interrupt. Every edge is an event played by a gap interrupt: first the rise
+ * of every pin that has a width at tick RISE_TICK, then the falls. Each gap
+ * interrupt is armed LEAD_TICKS before its first event and plays its events
+ * by waiting on the counter and writing both ports at each event's own tick;
+ * an event less than GROUP_GAP_TICKS after the one before stays in the same
+ * interrupt. The rise and every fall leave the same wait loop, so the loop's
+ * latency cancels in each pin's high time. */
 #include <avr/interrupt.h>
 #include <avr/io.h>
 #include "firmware.h"
@@ -27,20 +28,6 @@ static volatile uint8_t next_group;
 static volatile uint8_t silent_frames;
 static volatile uint8_t went_limp;
 
-/* Wait until the counter's low byte reaches tick (signed 8-bit difference),
- * then write both ports: the same instructions for the rise and each fall. */
-#define PLAY_EDGE(tick, a, c)                                            \
-    __asm__ volatile("1: lds __tmp_reg__, %[tcnt]\n\t"                   \
-                     "sub __tmp_reg__, %[t]\n\t"                         \
-                     "brmi 1b\n\t"                                       \
-                     "out %[pa], %[va]\n\t"                              \
-                     "out %[pc], %[vc]\n\t"                              \
-                     :                                                   \
-                     : [t] "r"(tick), [va] "r"(a), [vc] "r"(c),          \
-                       [tcnt] "n"(_SFR_MEM_ADDR(TCNT1L)),                \
-                       [pa] "I"(_SFR_IO_ADDR(PORTA)),                    \
-                       [pc] "I"(_SFR_IO_ADDR(PORTC)))
-
 void pwm_init(void)
 {
     PORTA = 0;
@@ -53,8 +40,9 @@ void pwm_init(void)
     TIMSK1 = _BV(OCIE1A);
 }
 
-/* Sort the channels with a width, merge equal widths into one event and
- * group events closer than GROUP_GAP_TICKS into one gap interrupt. */
+/* The rise, then the channels with a width sorted, equal widths merged into
+ * one event, events closer than GROUP_GAP_TICKS grouped into one gap
+ * interrupt. */
 static void build(schedule_t *s, const uint16_t *width_us, uint16_t has)
 {
     uint8_t order[N_CH];
@@ -71,17 +59,21 @@ static void build(schedule_t *s, const uint16_t *width_us, uint16_t has)
         order[k] = ch;
         pins |= PIN_OF_CHANNEL[ch];
     }
-    s->rise_a = (uint8_t)pins;
-    s->rise_c = (uint8_t)(pins >> 8);
-    uint8_t events = 0, groups = 0;
-    uint16_t last = 0;
+    s->group[0].compare = RISE_TICK - LEAD_TICKS;
+    s->group[0].first = 0;
+    s->group[0].count = 1;
+    s->event[0].tick_lo = RISE_TICK;
+    s->event[0].port_a = (uint8_t)pins;
+    s->event[0].port_c = (uint8_t)(pins >> 8);
+    uint8_t events = 1, groups = 1;
+    uint16_t last = RISE_TICK;
     for (uint8_t k = 0; k < n; k++) {
         pins &= ~PIN_OF_CHANNEL[order[k]];
         uint16_t tick = RISE_TICK + 2u * width_us[order[k]];
-        if (events > 0 && tick == last) {
+        if (events > 1 && tick == last) {
             events--; /* same tick: one event lowers both */
         } else {
-            if (events == 0 || tick - last >= GROUP_GAP_TICKS) {
+            if (tick - last >= GROUP_GAP_TICKS) {
                 s->group[groups].compare = tick - LEAD_TICKS;
                 s->group[groups].first = events;
                 s->group[groups].count = 0;
@@ -95,7 +87,7 @@ static void build(schedule_t *s, const uint16_t *width_us, uint16_t has)
         events++;
         last = tick;
     }
-    s->n_groups = groups;
+    s->n_groups = n ? groups : 0;
 }
 
 void pwm_play(const uint16_t *width_us, uint16_t has)
@@ -133,7 +125,6 @@ ISR(TIMER1_COMPA_vect)
         silent_frames++;
     if (!s || s->n_groups == 0)
         return;
-    PLAY_EDGE((uint8_t)RISE_TICK, s->rise_a, s->rise_c);
     OCR1B = s->group[0].compare;
     next_group = 0;
     TIFR1 = _BV(OCF1B);
