@@ -7,7 +7,8 @@ from typing import Any
 
 import numpy as np
 
-from ..remote import _CRC, _check_seq, crc16_ccitt_false
+from .._scalars import integer
+from ..remote.frame import _CRC, _SEQ_MOD, crc16_ccitt_false
 
 __all__ = ["FOOT_SYNC", "encode_foot_frame"]
 
@@ -47,7 +48,7 @@ def encode_foot_frame(seq: int, feet: Any) -> bytes:
         If ``seq`` is out of range or ``feet`` is not ``(n_legs, 3)`` finite
         values with 1..21 legs.
     """
-    seq = _check_seq(seq)
+    seq = integer(seq, "seq", low=0, high=_SEQ_MOD - 1)
     try:
         f = np.asarray(feet, dtype=np.float64)
     except (TypeError, ValueError) as exc:
