@@ -9,6 +9,8 @@ servo pins' edges. Skips when avr-gcc or simavr is absent, except under
 from __future__ import annotations
 
 import os
+import shutil
+import subprocess
 
 import numpy as np
 import pytest
@@ -16,8 +18,8 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 import pentapod_kin as pk
-from pentapod_kin.firmware import LIMP_FRAMES, encode_foot_frame
-from pentapod_kin.remote import encode_pulse_frame
+from pentapod_kin.firmware import LIMP_FRAMES, encode_foot_frame, write_project
+from pentapod_kin.remote import crc16_ccitt_false, encode_pulse_frame
 from pentapod_kin.servo import two_timer_schedule
 from pentapod_kin.servo.interrupt import ATMEGA2560_INTERRUPT
 
@@ -84,6 +86,51 @@ def played(result, chunks, expected, n_after=2):
             worst = max(worst, err)
             assert err <= 2.0, f"frame {k} period {p}: {got - want} us"
     return worst
+
+
+def test_cli_writes_a_project_that_builds_anywhere(tmp_path):
+    from pentapod_kin.cli import main
+
+    out = tmp_path / "made"
+    assert main(["firmware", "--out", str(out)]) == 0
+    assert {"Makefile", "config.h", "config.c", "pwm.c", "link.c", "ik.c"} <= {
+        f.name for f in out.iterdir()}
+    assert "#define N_CH 15u" in (out / "config.h").read_text()
+    if tools_missing() is None:
+        moved = tmp_path / "elsewhere"
+        shutil.copytree(out, moved)
+        subprocess.run(["make", "-s", "-C", str(moved)], check=True, capture_output=True)
+        assert (moved / "firmware.elf").is_file()
+
+
+def test_write_project_refuses_what_it_cannot_drive(tmp_path):
+    robot = pk.Robot()
+    with pytest.raises(TypeError, match="servo_map must be a ServoMap, got dict"):
+        write_project(robot, {}, tmp_path)
+    with pytest.raises(TypeError, match="robot must be a Robot, got str"):
+        write_project("robot", pk.servo.ServoMap(robot), tmp_path)
+    other = robot.replace(femur=0.08)
+    with pytest.raises(ValueError, match="servo_map is for"):
+        write_project(other, pk.servo.ServoMap(robot), tmp_path)
+    six = pk.Robot(n_legs=6)
+    with pytest.raises(ValueError, match="at most 15 channels, got 18"):
+        write_project(six, pk.servo.ServoMap(six), tmp_path)
+    with pytest.raises(TypeError, match="out_dir must be a path, got int"):
+        write_project(robot, pk.servo.ServoMap(robot), 3)
+
+
+def test_foot_frame_layout():
+    feet = np.arange(15, dtype=np.float64).reshape(5, 3) / 100
+    frame = encode_foot_frame(513, feet)
+    assert frame[:5] == b"\xa5\x46\x05\x01\x02" and len(frame) == 67
+    np.testing.assert_array_equal(np.frombuffer(frame, "<f4", 15, 5), feet.ravel().astype("f4"))
+    assert int.from_bytes(frame[-2:], "little") == crc16_ccitt_false(frame[2:-2])
+    with pytest.raises(ValueError, match="shape \\(n_legs, 3\\)"):
+        encode_foot_frame(1, feet[:, :2])
+    with pytest.raises(ValueError, match="finite float32"):
+        encode_foot_frame(1, feet + np.inf)
+    with pytest.raises(ValueError, match="seq must be an integer"):
+        encode_foot_frame(65536, feet)
 
 
 def test_builds_within_the_atmega2560(fw):
