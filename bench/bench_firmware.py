@@ -9,7 +9,10 @@ the emulator's cycle counter (16 MHz):
 - the gap interrupt's, frame interrupt's and USART0 receive interrupt's lengths;
 - the main loop's free share of a 20 ms frame while pulse frames arrive at 50 Hz;
 - the update-rate ceiling: foot frames per second that the CPU can solve, and
-  that the serial link can carry.
+  that the serial link can carry;
+- the per-pin timing table of a random and of a clustered pulse frame: the
+  width asked, the high time measured (worst of 3 frames) and the error in
+  0.5 us ticks.
 
 Not a test: run it from the repository root (needs avr-gcc, avr-libc, simavr)::
 
@@ -54,6 +57,18 @@ def feet_in_limits(robot: pk.Robot, rng: np.random.Generator, n: int) -> np.ndar
     return pk.forward(robot, q).astype(np.float32)
 
 
+def pin_table(b, name: str, widths: np.ndarray) -> None:
+    """Print asked width, measured high time and error of every pin over 3 frames."""
+    result = run(b, START + 5 * FRAME_CYCLES, [(START, encode_pulse_frame(1, widths))])
+    periods = result.periods(widths.size)
+    played = np.array([periods[k] for k in sorted(periods)[:3]])
+    worst = played[np.abs(played - widths).argmax(axis=0), np.arange(widths.size)]
+    print(f"\n{name} frame: channel, asked (us), measured (us, worst of 3 frames), "
+          "error (ticks)")
+    for ch, (asked, got) in enumerate(zip(widths, worst, strict=True)):
+        print(f"  {ch:2d}  {asked:6.0f}  {got:9.4f}  {(got - asked) / 0.5:+.3f}")
+
+
 def main() -> None:
     why = tools_missing()
     if why is not None:
@@ -94,6 +109,8 @@ def main() -> None:
                 if up and window[0] <= s < window[1]:
                     busy += e - s
         free = 1.0 - busy / (window[1] - window[0])
+        pin_table(b, "random", rng.integers(1000, 2001, 15).astype(float))
+        pin_table(b, "clustered (1 us apart)", 1500.0 + rng.permutation(15))
 
     frame_cycles = float(np.median(all_legs))
     cpu_hz = free * CLOCK_HZ / frame_cycles
