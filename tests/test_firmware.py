@@ -342,41 +342,41 @@ def test_interrupt_model_matches_the_emulator(fw):
 def test_ik_on_the_mcu_matches_pk_inverse(fw):
     rng = np.random.default_rng(14)
     robot = fw.robot
-    n = 1000
+    n, third = 1000, 333
     legs = rng.integers(0, robot.n_legs, n)
     lim = robot.joint_limits[legs]
     q = rng.uniform(lim[..., 0], lim[..., 1])
-    # a third at the joint limits, a third near the reach boundary
-    edge = rng.integers(0, 3, n // 3)
-    q[np.arange(n // 3), edge] = lim[np.arange(n // 3), edge, rng.integers(0, 2, n // 3)]
-    angles = np.broadcast_to(robot.neutral_feet, (n, robot.n_legs, 3)).copy()
-    full = np.zeros((n, robot.n_legs, 3))
-    full[:] = pk.inverse(robot, robot.neutral_feet)[0]
-    full[np.arange(n), legs] = q
-    feet = pk.forward(robot, full)[np.arange(n), legs]
-    near = slice(n // 3, 2 * n // 3)
-    hip = robot.hip_positions[legs[near]]
-    reach = robot.coxa + robot.femur + robot.tibia
-    direction = rng.normal(size=(n // 3, 3))
-    direction[:, 2] = -np.abs(direction[:, 2])
+    # a third with one joint at a limit ...
+    rows = np.arange(third)
+    joint = rng.integers(0, 3, third)
+    q[rows, joint] = lim[rows, joint, rng.integers(0, 2, third)]
+    all_legs = np.broadcast_to(pk.inverse(robot, robot.neutral_feet)[0], (n, robot.n_legs, 3))
+    all_legs = all_legs.copy()
+    all_legs[np.arange(n), legs] = q
+    feet = pk.forward(robot, all_legs)[np.arange(n), legs]
+    # ... a third 0.1 to 10 mm inside the reach sphere around the hip
+    near = slice(third, 2 * third)
+    direction = rng.normal(size=(third, 3))
     direction /= np.linalg.norm(direction, axis=1, keepdims=True)
-    feet[near] = hip + direction * (reach - 10.0 ** rng.uniform(-4, -2, (n // 3, 1)))
+    reach = robot.coxa + robot.femur + robot.tibia
+    feet[near] = (robot.hip_positions[legs[near]]
+                  + direction * (reach - 10.0 ** rng.uniform(-4, -2, (third, 1))))
     feet32 = feet.astype(np.float32)
     mcu = solve_on_mcu(fw, legs, feet32)
-    angles[:] = robot.neutral_feet
-    angles[np.arange(n), legs] = feet32
-    ref, ok = pk.inverse(robot, angles)
+    poses = np.broadcast_to(robot.neutral_feet, (n, robot.n_legs, 3)).copy()
+    poses[np.arange(n), legs] = feet32
+    ref, ok = pk.inverse(robot, poses)
     ref, ok = ref[np.arange(n), legs], ok[np.arange(n), legs]
     mcu_ok = mcu[:, 1] > 0
     both = ok & mcu_ok
     err = np.abs(mcu[both, 2:5] - ref[both])
     assert err.max() <= 1e-5
+    # the flags differ only within float rounding of a joint limit
     differ = ok != mcu_ok
-    if differ.any():
-        lo, hi = lim[differ, :, 0], lim[differ, :, 1]
-        at_limit = np.minimum(np.abs(mcu[differ, 2:5] - lo), np.abs(mcu[differ, 2:5] - hi))
-        assert (at_limit.min(axis=1) <= 1e-5).all()
+    angles = np.where(ok[:, None], ref, mcu[:, 2:5])[differ]
+    to_limit = np.abs(angles[..., None] - lim[differ]).min(axis=(1, 2))
+    assert (to_limit <= 1e-5).all()
     cycles = mcu[mcu_ok, 5]
-    print(f"IK on the MCU: {both.sum()} solved, max angle error {err.max():.2e} rad, "
-          f"ok differs on {differ.sum()}, cycles per leg median {np.median(cycles):.0f} "
-          f"max {cycles.max():.0f}")
+    print(f"IK on the MCU: {both.sum()} of {n} solved by both, max angle error "
+          f"{err.max():.2e} rad, ok differs on {differ.sum()} (all within 1e-5 rad of a "
+          f"limit), cycles per leg median {np.median(cycles):.0f} max {cycles.max():.0f}")
