@@ -9,9 +9,12 @@ count and writes both ports at every event's own tick, and an event less than
 (the interrupt could not return and be entered again in time). Widths are
 played in whole microseconds, so distinct events are at least two 0.5 us ticks
 apart, more than the ``step_cycles`` the wait loop needs between two events.
-The rise at the frame start leaves the same wait loop as every fall, so the
-loop's latency cancels in each high time; what is left is where in its
+The rise at the frame start is itself the event of a gap interrupt (the
+schedule's times count from it), played by the same wait loop as every fall,
+so the loop's latency cancels in each high time; what is left is where in its
 ``poll_cycles`` period the loop saw the tick, for the rise and for the fall.
+The loop compares the counter's low byte, so ``lead_ticks`` and
+``group_gap_ticks`` stay under 128.
 """
 
 from __future__ import annotations
