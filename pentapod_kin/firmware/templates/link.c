@@ -23,7 +23,7 @@ link_counts_t link_counts;
 
 static volatile uint8_t ring[256];
 static volatile uint8_t ring_head;
-static uint8_t ring_tail;
+static volatile uint8_t ring_tail;
 
 static uint8_t frame[FRAME_MAX];
 static uint8_t have;
