@@ -8,6 +8,7 @@ servo pins' edges. Skips when avr-gcc or simavr is absent, except under
 
 from __future__ import annotations
 
+import json
 import os
 import shutil
 import subprocess
@@ -101,6 +102,25 @@ def test_cli_writes_a_project_that_builds_anywhere(tmp_path):
         shutil.copytree(out, moved)
         subprocess.run(["make", "-s", "-C", str(moved)], check=True, capture_output=True)
         assert (moved / "firmware.elf").is_file()
+
+
+def test_cli_firmware_errors_are_one_line(tmp_path, capsys):
+    from pentapod_kin.cli import main
+
+    robot_file = tmp_path / "robot.json"
+    robot_file.write_text(json.dumps(pk.Robot().replace(femur=0.08).to_dict()))
+    map_file = tmp_path / "servos.json"
+    map_file.write_text(json.dumps(pk.servo.ServoMap(pk.Robot()).to_dict()))
+    bad_file = tmp_path / "bad.json"
+    bad_file.write_text("{")
+    for argv, match in (
+        (["--robot", str(robot_file), "--servo-map", str(map_file)], "for another robot"),
+        (["--servo-map", str(bad_file)], "is not valid JSON"),
+        (["--servo-map", str(tmp_path / "missing.json")], "cannot read servo map file"),
+    ):
+        assert main(["firmware", "--out", str(tmp_path / "fw"), *argv]) == 2
+        err = capsys.readouterr().err
+        assert match in err and err.count("\n") == 1
 
 
 def test_write_project_refuses_what_it_cannot_drive(tmp_path):
@@ -252,6 +272,8 @@ bad_input = st.one_of(
     st.tuples(st.just("replay"), st.integers(-40, 0), st.just(0)),
     st.tuples(st.just("range"), st.integers(0, 14), st.sampled_from([0, 999, 2001, 65535])),
     st.tuples(st.just("noise"), st.integers(1, 120), st.integers(0, 2**32 - 1)),
+    st.tuples(st.just("feet"), st.integers(0, 4),
+              st.sampled_from([np.nan, np.inf, 1.0, 0.5, -1.0])),
 )
 
 
@@ -275,6 +297,14 @@ def test_bad_input_never_changes_a_pin(fw, bad):
             w = new.copy()
             w[a] = b
             data = encode_pulse_frame(101, w)
+        elif kind == "feet":  # valid, new seq, every leg out of reach or not finite
+            feet = np.full((5, 3), 0.0)
+            feet[:, 2] = 0.5  # above the body
+            feet[a] = b
+            data = bytearray(encode_foot_frame(101, np.where(np.isfinite(feet), feet, 0.0)))
+            data[5 + 12 * a: 17 + 12 * a] = np.full(3, b, dtype="<f4").tobytes()
+            data[-2:] = crc16_ccitt_false(bytes(data[2:-2])).to_bytes(2, "little")
+            data = bytes(data)
         else:
             data = np.random.default_rng(b).integers(0, 256, a, dtype=np.uint8).tobytes()
         feed.append((t, data))
