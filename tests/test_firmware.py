@@ -241,6 +241,23 @@ def test_foot_frames_match_the_host_ik(fw):
     print(f"foot frames: worst {worst:.3f} ticks from the host's whole-us widths")
 
 
+def test_a_permuted_calibration_drives_the_right_pins(fw, tmp_path):
+    rng = np.random.default_rng(15)
+    robot = fw.robot
+    n = robot.n_legs
+    servos = pk.servo.ServoMap(
+        robot, channels=rng.permutation(3 * n).reshape(n, 3),
+        directions=rng.choice([-1.0, 1.0], size=(n, 3)), at_0_us=500.0, at_180_us=2500.0,
+        trim_us=rng.uniform(-50.0, 50.0, size=(n, 3)), pulse_range_us=(500.0, 2500.0))
+    other = build(tmp_path, robot, servos)
+    feet = random_feet(robot, rng, 2)
+    chunks = send_times([encode_foot_frame(k + 1, f) for k, f in enumerate(feet)])
+    result = run(other, START + 8 * FRAME_CYCLES, chunks)
+    want = [np.rint(servos.channel_pulses_us(pk.inverse(robot, f.astype(np.float64))[0]))
+            for f in feet]
+    assert played(result, chunks, want) <= 1.0
+
+
 def test_refused_legs_keep_their_pulses(fw):
     rng = np.random.default_rng(12)
     first, second = random_feet(fw.robot, rng, 2)
