@@ -326,10 +326,13 @@ def test_bad_input_never_changes_a_pin(fw, bad):
             data = np.random.default_rng(b).integers(0, 256, a, dtype=np.uint8).tobytes()
         feed.append((t, data))
         t += len(data) * BYTE_CYCLES + 5_000
-    result = run(fw, t + 3 * FRAME_CYCLES, feed)
+    stop = t + 3 * FRAME_CYCLES
+    result = run(fw, stop, feed)
     periods = result.periods(N_CH)
     offset = min(p[0][0] for c in range(N_CH) if (p := result.pulses(c))) % FRAME_CYCLES
-    after = [k for k in periods if k * FRAME_CYCLES + offset > end_of(START, good) + BUILD_CYCLES]
+    # every period from the one after the valid frame, but not one the run cut short
+    after = [k for k in periods if end_of(START, good) + BUILD_CYCLES
+             < k * FRAME_CYCLES + offset < stop - FRAME_CYCLES]
     assert len(after) >= 4
     for k in after:
         assert np.abs(periods[k] - widths).max() <= 1.0
