@@ -50,9 +50,13 @@ def _ik_rows(robot: Robot) -> list[str]:
     for leg in range(robot.n_legs):
         gamma = math.remainder(float(robot.mount_angles[leg]), 2.0 * math.pi)
         hip = robot.hip_positions[leg]
+        # |cos alpha| <= clamp as a range of d2 (the triangle inequality, the
+        # same test as |cos c| <= clamp); d2 > 0 as well, at the hip no angle
+        d2_lo = max(b * b + c * c - clamp * 2.0 * b * c, float(np.finfo(np.float32).tiny))
+        d2_hi = b * b + c * c + clamp * 2.0 * b * c
         values = [hip[0], hip[1], hip[2], gamma, robot.coxa,
                   b * b + c * c, b * b - c * c, (b - c) ** 2, (b + c) ** 2,
-                  clamp * 2.0 * b * c, clamp * clamp * 4.0 * b * b]
+                  d2_lo, d2_hi]
         rows.append(f"    {{{_floats(np.array(values))},\n"
                     f"     {{{_floats(robot.joint_limits[leg])}}}}},")
     return rows

@@ -88,12 +88,14 @@ uint8_t ik_solve(uint8_t leg, float px, float py, float pz, float angles[3])
     float ex = sqrtf(dx * dx + dy * dy) - k->coxa;
     float ey = k->hip_z - pz;
     float d2 = ex * ex + ey * ey;
+    /* out of reach, not finite, or at the hip: refused before any arctangent.
+     * |cos alpha| <= 1 and |cos c| <= 1 are both the triangle inequality
+     * |B - C| <= D <= B + C, so one range of d2 (>= 0 or NaN here; the clamp
+     * and d2 > 0 in its ends) tests both without a product */
+    if (!(bits(d2) >= bits(k->d2_lo) && bits(d2) <= bits(k->d2_hi)))
+        return 0;
     float cos_alpha = k->bc_sum - d2; /* times 2BC */
     float cos_c = k->bc_diff + d2;    /* times 2BD */
-    /* out of reach, not finite, or at the hip: refused before any arctangent */
-    if (!((bits(cos_alpha) & ~SIGN) <= bits(k->lim_cos_alpha)
-          && bits(cos_c * cos_c) <= bits(k->lim_cos_c2 * d2) && order(d2) > 0))
-        return 0;
     float heron = (d2 - k->bmc2) * (k->bpc2 - d2);
     float sin_both = order(heron) > 0 ? sqrtf(heron) : 0.0f;
     /* theta = atan2(x, y) in the leg frame = the body-frame angle minus the
