@@ -9,7 +9,7 @@
 /* One leg's inverse-kinematics constants (see ik.c), float. */
 typedef struct {
     float hip_x, hip_y, hip_z, mount, coxa; /* mount angle in (-pi, pi] */
-    float bc_sum, bc_diff, bmc2, bpc2, d2_lo, d2_hi;
+    float bc_sum, bc_diff, bmc2, bpc2, d2_lo, d2_hi, inv_2bc;
     float limits[6]; /* theta, phi, alpha: low, high */
 } ik_leg_t;
 

@@ -12,30 +12,17 @@
 #include <math.h>
 #include <stdint.h>
 #include <string.h>
+#include <avr/pgmspace.h>
 #include "firmware.h"
 
 #define SIGN 0x80000000ul
 #define PI_F 3.14159265f
-#define PI_4_F 0.785398163f
 #define PI_2_F 1.57079633f
 #define PI2_F 6.28318531f
 
-/* lo / hi is reduced around pi/4 when the bit patterns of hi and lo differ by
- * less than this (about log2(1 / tan(pi/8)) in the exponent's units): then
- * |t| <= 0.4337 on both sides of the split. */
-#define BIG_SPLIT 10620000ul
-
-/* atan(t) = t (A0 + z (A1 + z (A2 + z A3))), z = t * t, |t| <= 0.4341:
- * within 1.8e-7 rad (minimax, float32 coefficients). */
-#define ATAN_A0 0.999996662f
-#define ATAN_A1 -0.333086848f
-#define ATAN_A2 0.195073053f
-#define ATAN_A3 -0.105052121f
-
-/* Angle added to the reduced arctangent, by (y < 0, x < 0, |y| > |x|, big). */
-static const float ATAN_BASE[16] = {
-    0.0f, PI_4_F, PI_2_F, PI_4_F, PI_F, PI_F - PI_4_F, PI_2_F, PI_2_F + PI_4_F,
-    -0.0f, -PI_4_F, -PI_2_F, -PI_4_F, -PI_F, -(PI_F - PI_4_F), -PI_2_F, -(PI_2_F + PI_4_F),
+/* Angle added to the reduced angle a in [0, pi/4], by (y < 0, x < 0, |y| > |x|). */
+static const float OCTANT_BASE[8] = {
+    0.0f, PI_2_F, PI_F, PI_2_F, -0.0f, -PI_2_F, -PI_F, -PI_2_F,
 };
 
 static uint32_t bits(float v)
@@ -60,25 +47,70 @@ static int32_t order(float v)
     return (u & SIGN) ? -(int32_t)(u & ~SIGN) : (int32_t)u;
 }
 
-/* atan2(y, x) within 2.5e-7 rad for finite arguments; atan2(+-0, +-0) = 0. */
-static float atan2_fast(float y, float x)
+/* The point (x, y) folded into the first octant: the smaller and the larger
+ * of |x| and |y|, and the octant as (y < 0, x < 0, |y| > |x|). */
+typedef struct {
+    float lo, hi;
+    uint8_t octant;
+} folded_t;
+
+static folded_t fold(float y, float x)
 {
     uint32_t ax = bits(x) & ~SIGN, ay = bits(y) & ~SIGN;
     uint8_t swap = ay > ax;
-    uint32_t uhi = swap ? ay : ax, ulo = swap ? ax : ay;
-    if (uhi == 0)
+    folded_t f;
+    f.lo = from_bits(swap ? ax : ay);
+    f.hi = from_bits(swap ? ay : ax);
+    f.octant = (uint8_t)(((bits(y) & SIGN) ? 4 : 0) | ((bits(x) & SIGN) ? 2 : 0) | swap);
+    return f;
+}
+
+/* f(u) = a0 + a1 u on u's segment of table (config.c, in flash): the float's
+ * exponent and top mantissa bits (shift = 23 - the table's bits) past those
+ * of 2^SEGMENT_EXP; u itself below that. u >= 0. */
+static float segment_line(float u, const float (*table)[2], uint16_t segments, uint8_t shift)
+{
+    uint32_t b = bits(u);
+    if (b < (uint32_t)(127 + SEGMENT_EXP) << 23)
+        return u;
+    /* shift is 15 or 16: two bytes and one bit at most */
+    uint16_t high = (uint16_t)(b >> 16);
+    uint16_t seg = shift == 16 ? high : (uint16_t)(high << 1 | (uint16_t)b >> 15);
+    seg -= (uint16_t)((127 + SEGMENT_EXP) << (23 - shift));
+    if (seg >= segments)
+        seg = segments - 1;
+    return pgm_read_float(&table[seg][0]) + pgm_read_float(&table[seg][1]) * u;
+}
+
+/* The angle of the octant's reduced angle a in [0, pi/4]: pi/2 - a, pi - a
+ * and -a each flip a's sign. */
+static float unfold(float a, uint8_t octant)
+{
+    uint8_t o = octant;
+    if ((o ^ o >> 1 ^ o >> 2) & 1)
+        a = from_bits(bits(a) ^ SIGN);
+    return (o & 3) ? OCTANT_BASE[o] + a : a;
+}
+
+/* atan2(y, x) within 7e-7 rad for finite arguments; atan2(+-0, +-0) = 0:
+ * one division, one product, one or two sums. */
+static float atan2_fast(float y, float x)
+{
+    folded_t f = fold(y, x);
+    if (bits(f.hi) == 0)
         return 0.0f;
-    float hi = from_bits(uhi), lo = from_bits(ulo);
-    uint8_t big = uhi - ulo < BIG_SPLIT;
-    float t = big ? (lo - hi) / (lo + hi) : lo / hi;
-    float z = t * t;
-    float p = t * (ATAN_A0 + z * (ATAN_A1 + z * (ATAN_A2 + z * ATAN_A3)));
-    uint8_t xneg = (bits(x) & SIGN) != 0, yneg = (bits(y) & SIGN) != 0;
-    /* pi/2 - a, pi - a and -a each flip the reduced angle's sign */
-    if (swap ^ xneg ^ yneg)
-        p = -p;
-    uint8_t quadrant = (uint8_t)(yneg << 3 | xneg << 2 | swap << 1 | big);
-    return (quadrant & 7) ? ATAN_BASE[quadrant] + p : p;
+    float a = segment_line(f.lo / f.hi, ATAN_TABLE, ATAN_SEGMENTS, 23 - ATAN_BITS);
+    return unfold(a, f.octant);
+}
+
+/* atan2(y, x) for a point whose distance from the origin is 1 / inv_r, y >= 0,
+ * within 6e-7 rad: asin of the smaller coordinate over the distance (at most
+ * 1/sqrt(2)), no division. */
+static float atan2_on_circle(float y, float x, float inv_r)
+{
+    folded_t f = fold(y, x);
+    float a = segment_line(f.lo * inv_r, ASIN_TABLE, ASIN_SEGMENTS, 23 - ASIN_BITS);
+    return unfold(a, f.octant);
 }
 
 uint8_t ik_solve(uint8_t leg, float px, float py, float pz, float angles[3])
@@ -105,7 +137,8 @@ uint8_t ik_solve(uint8_t leg, float px, float py, float pz, float angles[3])
         theta -= PI2_F;
     else if (order(theta) <= order(-PI_F))
         theta += PI2_F;
-    float alpha = atan2_fast(sin_both, cos_alpha);
+    /* (sin_both, cos_alpha) is 2BC (cos, sin) of alpha: on a known circle */
+    float alpha = atan2_on_circle(sin_both, cos_alpha, k->inv_2bc);
     float c_plus_e = atan2_fast(cos_c * ex + sin_both * ey, cos_c * ey - sin_both * ex);
     /* c is in [0, pi] and e = atan2(ex, ey) in (-pi, pi]: a negative sum is
      * 2 pi short when e > 0 with c + e > pi, which needs ex >= 0 and
