@@ -50,18 +50,30 @@ def _ints(values: np.ndarray) -> str:
     return ", ".join(str(int(v)) for v in np.ravel(values))
 
 
+def _minimax_line(f, fp_inverse, u0: float, u1: float) -> tuple[float, float]:
+    """``(a0, a1)`` of the minimax line of convex or concave ``f`` on ``[u0, u1]``.
+
+    The secant, moved by half its largest gap to the curve, at ``fp_inverse(slope)``.
+    """
+    slope = (f(u1) - f(u0)) / (u1 - u0)
+    xi = fp_inverse(slope)
+    return (f(u0) - slope * u0 + f(xi) - slope * xi) / 2.0, slope
+
+
 def segment_table(kind: str) -> np.ndarray:
     """``(a0, a1)`` of each segment of the firmware's ``"atan"`` or ``"asin"`` table.
 
     On segment ``k`` (``[u0, u1)``, where the float32 bit pattern of ``u``
     shifted right by ``23 - bits`` is ``k`` past that of ``2**SEGMENT_EXP``),
     ``atan(u)`` (``u`` in ``[0, 1]``) or ``asin(u)`` (``u`` in ``[0, 1/sqrt(2)]``)
-    is ``a0 + a1 * u``: the minimax line (the secant lowered by half its largest
-    gap to the curve, where the curve's slope equals the secant's).
+    is ``a0 + a1 * u``, the minimax line.
     """
     bits = {"atan": ATAN_BITS, "asin": ASIN_BITS}[kind]
     top = 1.0 if kind == "atan" else math.sqrt(0.5) * (1.0 + 2.0**-20)
     f = math.atan if kind == "atan" else math.asin
+    # where f' = slope: 1 / (1 + xi^2) for atan, 1 / sqrt(1 - xi^2) for asin
+    fp_inverse = ((lambda s: math.sqrt(1.0 / s - 1.0)) if kind == "atan"
+                  else (lambda s: math.sqrt(1.0 - s**-2)))
     rows = []
     k = 0
     while True:
@@ -69,10 +81,7 @@ def segment_table(kind: str) -> np.ndarray:
         if u0 > top:
             break
         u1 = u0 + math.ldexp(1.0, SEGMENT_EXP + (k >> bits) - bits)
-        slope = (f(u1) - f(u0)) / (u1 - u0)
-        # where f' = slope: 1 / (1 + xi^2) for atan, 1 / sqrt(1 - xi^2) for asin
-        xi = math.sqrt(1.0 / slope - 1.0) if kind == "atan" else math.sqrt(1.0 - slope**-2)
-        rows.append(((f(u0) - slope * u0 + f(xi) - slope * xi) / 2.0, slope))
+        rows.append(_minimax_line(f, fp_inverse, u0, u1))
         k += 1
     return np.array(rows)
 

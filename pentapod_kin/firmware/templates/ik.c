@@ -65,21 +65,48 @@ static folded_t fold(float y, float x)
     return f;
 }
 
-/* f(u) = a0 + a1 u on u's segment of table (config.c, in flash): the float's
- * exponent and top mantissa bits (shift = 23 - the table's bits) past those
- * of 2^SEGMENT_EXP; u itself below that. u >= 0. */
-static float segment_line(float u, const float (*table)[2], uint16_t segments, uint8_t shift)
+/* The high and low 16 bits of a float's pattern (avr-gcc shifts a 32-bit
+ * value by a variable or odd count in a loop; by 16 it moves registers). */
+static uint16_t high16(uint32_t b)
+{
+    return (uint16_t)(b >> 16);
+}
+
+/* a0 + a1 u from row seg of a table in flash */
+static inline __attribute__((always_inline)) float table_line(const float (*table)[2],
+                                                              uint16_t seg, float u)
+{
+    return pgm_read_float(&table[seg][0]) + pgm_read_float(&table[seg][1]) * u;
+}
+
+/* atan(t) for t in [0, 1] within 7e-7 rad: a line per segment of ATAN_TABLE,
+ * by the exponent and top ATAN_BITS (7) mantissa bits past 2^SEGMENT_EXP; t
+ * itself below that. */
+static float atan_01(float t)
+{
+    uint32_t b = bits(t);
+    uint16_t high = high16(b);
+    if (high < (uint16_t)((127 + SEGMENT_EXP) << 7))
+        return t;
+    uint16_t seg = high - (uint16_t)((127 + SEGMENT_EXP) << 7);
+    if (seg >= ATAN_SEGMENTS)
+        seg = ATAN_SEGMENTS - 1;
+    return table_line(ATAN_TABLE, seg, t);
+}
+
+/* asin(u) for u in [0, 1/sqrt(2)] within 6e-7 rad, the same way with
+ * ASIN_BITS (8) mantissa bits. */
+static float asin_low(float u)
 {
     uint32_t b = bits(u);
-    if (b < (uint32_t)(127 + SEGMENT_EXP) << 23)
+    uint16_t high = high16(b);
+    if (high < (uint16_t)((127 + SEGMENT_EXP) << 7))
         return u;
-    /* shift is 15 or 16: two bytes and one bit at most */
-    uint16_t high = (uint16_t)(b >> 16);
-    uint16_t seg = shift == 16 ? high : (uint16_t)(high << 1 | (uint16_t)b >> 15);
-    seg -= (uint16_t)((127 + SEGMENT_EXP) << (23 - shift));
-    if (seg >= segments)
-        seg = segments - 1;
-    return pgm_read_float(&table[seg][0]) + pgm_read_float(&table[seg][1]) * u;
+    uint16_t seg = (uint16_t)(high << 1 | (uint16_t)b >> 15)
+                   - (uint16_t)((127 + SEGMENT_EXP) << 8);
+    if (seg >= ASIN_SEGMENTS)
+        seg = ASIN_SEGMENTS - 1;
+    return table_line(ASIN_TABLE, seg, u);
 }
 
 /* The angle of the octant's reduced angle a in [0, pi/4]: pi/2 - a, pi - a
@@ -99,7 +126,7 @@ static float atan2_fast(float y, float x)
     folded_t f = fold(y, x);
     if (bits(f.hi) == 0)
         return 0.0f;
-    float a = segment_line(f.lo / f.hi, ATAN_TABLE, ATAN_SEGMENTS, 23 - ATAN_BITS);
+    float a = atan_01(f.lo / f.hi);
     return unfold(a, f.octant);
 }
 
@@ -109,7 +136,7 @@ static float atan2_fast(float y, float x)
 static float atan2_on_circle(float y, float x, float inv_r)
 {
     folded_t f = fold(y, x);
-    float a = segment_line(f.lo * inv_r, ASIN_TABLE, ASIN_SEGMENTS, 23 - ASIN_BITS);
+    float a = asin_low(f.lo * inv_r);
     return unfold(a, f.octant);
 }
 
