@@ -106,8 +106,14 @@ def _ik_rows(robot: Robot) -> list[str]:
         values = [hip[0], hip[1], hip[2], gamma, robot.coxa,
                   b * b + c * c, b * b - c * c, (b - c) ** 2, (b + c) ** 2,
                   d2_lo, d2_hi, 1.0 / (2.0 * b * c)]
+        # the hip angle's octant (y < 0, x < 0, |y| > |x|) as its base angle plus
+        # the mount angle, wrapped to (-pi, pi] (ik.c's OCTANT_BASE)
+        base = np.array([0.0, 0.5, 1.0, 0.5, 0.0, -0.5, -1.0, -0.5]) * math.pi + gamma
+        base = np.where(base > math.pi, base - 2.0 * math.pi,
+                        np.where(base <= -math.pi, base + 2.0 * math.pi, base))
         rows.append(f"    {{{_floats(np.array(values))},\n"
-                    f"     {{{_floats(robot.joint_limits[leg])}}}}},")
+                    f"     {{{_floats(robot.joint_limits[leg])}}},\n"
+                    f"     {{{_floats(base)}}}}},")
     return rows
 
 

@@ -109,25 +109,26 @@ static float asin_low(float u)
     return table_line(ASIN_TABLE, seg, u);
 }
 
-/* The angle of the octant's reduced angle a in [0, pi/4]: pi/2 - a, pi - a
- * and -a each flip a's sign. */
-static float unfold(float a, uint8_t octant)
+/* The reduced angle a in [0, pi/4] with the sign it has in its octant's angle
+ * (pi/2 - a, pi - a and -a each flip it): the angle is OCTANT_BASE[octant]
+ * plus this, or another table's entry for the octant plus this. */
+static float signed_reduced(float a, uint8_t o)
 {
-    uint8_t o = octant;
-    if ((o ^ o >> 1 ^ o >> 2) & 1)
-        a = from_bits(bits(a) ^ SIGN);
-    return (o & 3) ? OCTANT_BASE[o] + a : a;
+    return ((o ^ o >> 1 ^ o >> 2) & 1) ? from_bits(bits(a) ^ SIGN) : a;
 }
 
-/* atan2(y, x) within 7e-7 rad for finite arguments; atan2(+-0, +-0) = 0:
- * one division, one product, one or two sums. */
-static float atan2_fast(float y, float x)
+/* atan2(y, x) = OCTANT_BASE[*octant] + the result, within 7e-7 rad for finite
+ * arguments; (+-0, +-0) gives 0 in octant 0: one division, one product, one
+ * sum. */
+static float atan2_reduced(float y, float x, uint8_t *octant)
 {
     folded_t f = fold(y, x);
-    if (bits(f.hi) == 0)
+    if (bits(f.hi) == 0) {
+        *octant = 0;
         return 0.0f;
-    float a = atan_01(f.lo / f.hi);
-    return unfold(a, f.octant);
+    }
+    *octant = f.octant;
+    return signed_reduced(atan_01(f.lo / f.hi), f.octant);
 }
 
 /* atan2(y, x) for a point whose distance from the origin is 1 / inv_r, y >= 0,
@@ -136,9 +137,16 @@ static float atan2_fast(float y, float x)
 static float atan2_on_circle(float y, float x, float inv_r)
 {
     folded_t f = fold(y, x);
-    float a = asin_low(f.lo * inv_r);
-    return unfold(a, f.octant);
+    float a = signed_reduced(asin_low(f.lo * inv_r), f.octant);
+    return (f.octant & 3) ? OCTANT_BASE[f.octant] + a : a;
 }
+
+/* phi = 3 pi / 2 - (c + e), or -pi / 2 - (c + e) when that sum is 2 pi short:
+ * those constants less OCTANT_BASE, by (short, octant). */
+static const float PHI_BASE[16] = {
+    PI_2_F + PI_F, PI_F, PI_2_F, PI_F, PI_2_F + PI_F, 2 * PI_F, 5 * PI_2_F, 2 * PI_F,
+    -PI_2_F, -PI_F, -3 * PI_2_F, -PI_F, -PI_2_F, 0.0f, PI_2_F, 0.0f,
+};
 
 uint8_t ik_solve(uint8_t leg, float px, float py, float pz, float angles[3])
 {
@@ -158,21 +166,23 @@ uint8_t ik_solve(uint8_t leg, float px, float py, float pz, float angles[3])
     float heron = (d2 - k->bmc2) * (k->bpc2 - d2);
     float sin_both = order(heron) > 0 ? sqrtf(heron) : 0.0f;
     /* theta = atan2(x, y) in the leg frame = the body-frame angle minus the
-     * mount angle, wrapped to (-pi, pi] */
-    float theta = atan2_fast(dx, dy) + k->mount;
+     * mount angle, wrapped to (-pi, pi]: the octant's angle and the mount
+     * angle are one sum in the leg's table */
+    uint8_t octant;
+    float theta = atan2_reduced(dx, dy, &octant);
+    theta += k->theta_base[octant];
     if (order(theta) > order(PI_F))
         theta -= PI2_F;
     else if (order(theta) <= order(-PI_F))
         theta += PI2_F;
     /* (sin_both, cos_alpha) is 2BC (cos, sin) of alpha: on a known circle */
     float alpha = atan2_on_circle(sin_both, cos_alpha, k->inv_2bc);
-    float c_plus_e = atan2_fast(cos_c * ex + sin_both * ey, cos_c * ey - sin_both * ex);
-    /* c is in [0, pi] and e = atan2(ex, ey) in (-pi, pi]: a negative sum is
-     * 2 pi short when e > 0 with c + e > pi, which needs ex >= 0 and
-     * (ey < 0 or cos_c < 0) */
-    uint8_t wrap = (bits(c_plus_e) & SIGN) && !(bits(ex) & SIGN)
-                   && ((bits(ey) | bits(cos_c)) & SIGN);
-    float phi = (wrap ? -PI_2_F : PI_2_F + PI_F) - c_plus_e;
+    float a = atan2_reduced(cos_c * ex + sin_both * ey, cos_c * ey - sin_both * ex, &octant);
+    /* c + e is OCTANT_BASE[octant] + a. c is in [0, pi] and e = atan2(ex, ey)
+     * in (-pi, pi]: a negative sum (octants 4-7) is 2 pi short when e > 0
+     * with c + e > pi, which needs ex >= 0 and (ey < 0 or cos_c < 0) */
+    uint8_t wrap = (octant & 4) && !(bits(ex) & SIGN) && ((bits(ey) | bits(cos_c)) & SIGN);
+    float phi = PHI_BASE[wrap << 3 | octant] - a;
     angles[0] = theta;
     angles[1] = phi;
     angles[2] = alpha;
