@@ -6,6 +6,7 @@ the emulator's cycle counter (16 MHz):
 
 - IK cycles per leg (the IK bench, interrupts off, 1,000 feet; and in the
   firmware while the servo interrupts run) and for all legs of a foot frame;
+  the bench's largest angle error against ``pk.inverse`` on those feet;
 - the gap interrupt's, frame interrupt's and USART0 receive interrupt's lengths;
 - the main loop's free share of a 20 ms frame while pulse frames arrive at 50 Hz;
 - the update-rate ceiling: foot frames per second that the CPU can solve, and
@@ -81,6 +82,9 @@ def main() -> None:
         legs = np.tile(np.arange(robot.n_legs), 200)
         bench = solve_on_mcu(b, legs, feet.reshape(-1, 3))
         solved = bench[bench[:, 1] > 0, 5]
+        ref, ok = pk.inverse(robot, feet.astype(np.float64))
+        both = ok.reshape(-1) & (bench[:, 1] > 0)
+        angle_error = np.abs(bench[both, 2:5] - ref.reshape(-1, 3)[both]).max()
 
         frames = [encode_foot_frame(k + 1, f) for k, f in enumerate(feet[:8])]
         foot = run(b, START + 10 * FRAME_CYCLES,
@@ -118,6 +122,8 @@ def main() -> None:
     rows = [
         ("IK per leg, bench (median / max), cycles",
          f"{np.median(solved):.0f} / {solved.max():.0f}"),
+        (f"IK angles against pk.inverse, {both.sum()} feet inside the limits, max error",
+         f"{angle_error:.1e} rad"),
         ("IK per leg in the firmware (median / max), cycles",
          f"{np.median(per_leg):.0f} / {per_leg.max():.0f}"),
         (f"IK all {n} legs of a foot frame (median), cycles",

@@ -427,6 +427,31 @@ def test_ik_on_the_mcu_matches_pk_inverse(fw):
     to_limit = np.abs(angles[..., None] - lim[differ]).min(axis=(1, 2))
     assert (to_limit <= 1e-5).all()
     cycles = mcu[mcu_ok, 5]
+    # the requirement: at most 8,000 cycles per leg (the emulator's count, so
+    # the same on every host)
+    assert np.median(cycles) <= 8000 and cycles.max() <= 8000
     print(f"IK on the MCU: {both.sum()} of {n} solved by both, max angle error "
           f"{err.max():.2e} rad, ok differs on {differ.sum()} (all within 1e-5 rad of a "
           f"limit), cycles per leg median {np.median(cycles):.0f} max {cycles.max():.0f}")
+
+
+@pytest.mark.parametrize(("kind", "top", "bound"), [("atan", 1.0, 7e-7),
+                                                    ("asin", np.sqrt(0.5), 6e-7)])
+def test_segment_tables_as_the_firmware_reads_them(kind, top, bound):
+    """ik.c's arctangent and arcsine, in float32 as on the MCU, against numpy's."""
+    from pentapod_kin.firmware.project import ASIN_BITS, ATAN_BITS, SEGMENT_EXP, segment_table
+
+    table = segment_table(kind).astype(np.float32)
+    bits = ATAN_BITS if kind == "atan" else ASIN_BITS
+    rng = np.random.default_rng(3)
+    u = np.concatenate([np.linspace(0.0, top, 200_001),
+                        2.0 ** rng.uniform(-12.0, np.log2(top), 200_000),
+                        [np.float32(top)]]).astype(np.float32)
+    u = u[u <= np.float32(top) * np.float32(1.0 + 2.0**-20)]
+    pattern = u.view(np.uint32).astype(np.int64)
+    seg = (pattern >> (23 - bits)) - ((127 + SEGMENT_EXP) << bits)
+    row = table[np.clip(seg, 0, len(table) - 1)]
+    line = row[:, 0] + row[:, 1] * u  # float32: one product, one sum, as in C
+    got = np.where(seg < 0, u, line).astype(np.float64)
+    want = (np.arctan if kind == "atan" else np.arcsin)(u.astype(np.float64))
+    assert np.abs(got - want).max() <= bound

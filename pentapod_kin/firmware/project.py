@@ -80,6 +80,9 @@ def segment_table(kind: str) -> np.ndarray:
         u0 = math.ldexp(1.0 + (k % (1 << bits)) / (1 << bits), SEGMENT_EXP + (k >> bits))
         if u0 > top:
             break
+        if u0 == 1.0:  # atan(1) alone (|y| = |x|): the tangent there
+            rows.append((math.pi / 4.0 - 0.5, 0.5))
+            break
         u1 = u0 + math.ldexp(1.0, SEGMENT_EXP + (k >> bits) - bits)
         rows.append(_minimax_line(f, fp_inverse, u0, u1))
         k += 1
