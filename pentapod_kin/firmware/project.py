@@ -50,6 +50,12 @@ def _ints(values: np.ndarray) -> str:
     return ", ".join(str(int(v)) for v in np.ravel(values))
 
 
+def _float_order(values: np.ndarray) -> np.ndarray:
+    """ik.c's ``order()`` of float32 ``values``: integers that order like them."""
+    u = np.asarray(values, dtype=np.float32).view(np.uint32).astype(np.int64)
+    return np.where(u >> 31, -(u & 0x7FFFFFFF), u)
+
+
 def _minimax_line(f, fp_inverse, u0: float, u1: float) -> tuple[float, float]:
     """``(a0, a1)`` of the minimax line of convex or concave ``f`` on ``[u0, u1]``.
 
@@ -115,7 +121,7 @@ def _ik_rows(robot: Robot) -> list[str]:
         base = np.where(base > math.pi, base - 2.0 * math.pi,
                         np.where(base <= -math.pi, base + 2.0 * math.pi, base))
         rows.append(f"    {{{_floats(np.array(values))},\n"
-                    f"     {{{_floats(robot.joint_limits[leg])}}},\n"
+                    f"     {{{_ints(_float_order(robot.joint_limits[leg]))}}},\n"
                     f"     {{{_floats(base)}}}}},")
     return rows
 

@@ -10,7 +10,7 @@
 typedef struct {
     float hip_x, hip_y, hip_z, mount, coxa; /* mount angle in (-pi, pi] */
     float bc_sum, bc_diff, bmc2, bpc2, d2_lo, d2_hi, inv_2bc;
-    float limits[6]; /* theta, phi, alpha: low, high */
+    int32_t limits[6]; /* theta, phi, alpha: low, high, as order() in ik.c */
     float theta_base[8]; /* octant's angle plus mount, wrapped (see ik.c) */
 } ik_leg_t;
 

@@ -186,8 +186,8 @@ uint8_t ik_solve(uint8_t leg, float px, float py, float pz, float angles[3])
     angles[0] = theta;
     angles[1] = phi;
     angles[2] = alpha;
-    const float *lim = k->limits;
-    return order(theta) >= order(lim[0]) && order(theta) <= order(lim[1])
-           && order(phi) >= order(lim[2]) && order(phi) <= order(lim[3])
-           && order(alpha) >= order(lim[4]) && order(alpha) <= order(lim[5]);
+    const int32_t *lim = k->limits;
+    int32_t ot = order(theta), op = order(phi), oa = order(alpha);
+    return ot >= lim[0] && ot <= lim[1] && op >= lim[2] && op <= lim[3] && oa >= lim[4]
+           && oa <= lim[5];
 }
