@@ -1,14 +1,18 @@
 /* Inverse kinematics of one leg in C float, the library's solve reworked for
- * a CPU without a floating-point unit.
+ * a CPU without a floating-point unit (each float operation is a library
+ * call here, a division or a square root about 500 cycles).
  *
  * As on the host, the two acos of the leg-plane triangle are atan2(sin, cos)
  * with the sine from Heron's formula, and the femur angle is the argument of
- * one complex product: 3 arctangents, 3 divisions, 2 square roots. Here the
+ * one complex product: 3 arctangents, 2 divisions, 2 square roots. Here the
  * hip angle is taken in the body frame and shifted by the mount angle (the
- * rotation into the leg frame costs 4 products more than that one sum), the
- * arctangent is our own (one division, a degree-7 odd polynomial, its
- * quadrant from a table) and every comparison is an integer one on the bit
- * patterns of the floats: each float operation is a library call here. */
+ * rotation into the leg frame costs 4 products more than that one sum); the
+ * arctangent is our own: the point folded into the first octant, then one
+ * division and a straight line per segment from a table in flash (config.c),
+ * the segment picked by the float's bits; the knee angle's point lies on a
+ * circle of known radius (2BC), so it takes an arcsine line instead and no
+ * division; each octant's base angle is folded into a constant the angle adds
+ * anyway; and every comparison is an integer one on the bit patterns. */
 #include <math.h>
 #include <stdint.h>
 #include <string.h>
