@@ -14,7 +14,7 @@ the schedule. Compare ratios, not absolute times, across machines.
 
 Run from the repository root::
 
-    /work/venv/bin/pytest bench/bench_control_cycle.py -p no:cacheprovider -s
+    python -m pytest bench/bench_control_cycle.py -p no:cacheprovider -s
 """
 
 import math

@@ -13,7 +13,7 @@ with two free cores.
 
 Run from the repository root::
 
-    /work/venv/bin/pytest bench/bench_design.py -p no:cacheprovider -s
+    python -m pytest bench/bench_design.py -p no:cacheprovider -s
 """
 
 import numpy as np

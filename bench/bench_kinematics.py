@@ -5,9 +5,9 @@ on the same data in the same run; ``bench/report.py`` turns the JSON into the
 table of the README (poses/s, ns per pose, ratio to each baseline). Run from
 the repository root::
 
-    /work/venv/bin/pytest bench/bench_kinematics.py --benchmark-only \
+    python -m pytest bench/bench_kinematics.py --benchmark-only \
         --benchmark-json=bench-kinematics.json -p no:cacheprovider
-    /work/venv/bin/python bench/report.py bench-kinematics.json
+    python bench/report.py bench-kinematics.json
 
 Each benchmark records ``op``, ``impl`` and ``poses`` in ``extra_info``.
 """

@@ -1,6 +1,6 @@
 """Planner benchmark: 60 s of walking at dt = 0.01 (6,000 ticks), IK included.
 
-The issue's budget is under 1 s for the 6,000 ticks (under 170 us a tick). The
+The budget is under 1 s for the 6,000 ticks (under 170 us a tick). The
 same walk on rough ground (blocks up to 20 mm: footholds, swing clearance and
 body height from the terrain each tick) and as a crawl with leg 0 disabled
 (sway target and escape search each tick) are timed beside it.
@@ -9,7 +9,7 @@ through the public call (pentapod_kin.inverse) and through the seed-style
 plain-Python per-leg loop (pentapod_kin.baselines.PythonKinematics), so the
 planner's cost reads as a multiple of the IK it must do anyway. Run::
 
-    /work/venv/bin/pytest bench/bench_planner.py --benchmark-only -p no:cacheprovider \
+    python -m pytest bench/bench_planner.py --benchmark-only -p no:cacheprovider \
         --benchmark-columns=min,median,mean,rounds
 """
 

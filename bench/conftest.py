@@ -1,6 +1,6 @@
 """Shared data of the kinematics benchmarks (bench_kinematics.py).
 
-The data are those of ``shared/tools/native_baseline.py`` and of
+The data are those of :mod:`pentapod_kin.native` and of
 ``pentapod-kin bench`` (:func:`pentapod_kin.benchmark.benchmark_angles`): joint
 angles drawn uniformly in the inner 90% of every joint range of the default
 robot, and the feet they put down.

@@ -2,9 +2,9 @@
 
 Usage (from the repository root)::
 
-    /work/venv/bin/pytest bench/bench_kinematics.py --benchmark-only \
+    python -m pytest bench/bench_kinematics.py --benchmark-only \
         --benchmark-json=bench-kinematics.json -p no:cacheprovider
-    /work/venv/bin/python bench/report.py bench-kinematics.json [--startup] [--asm]
+    python bench/report.py bench-kinematics.json [--startup] [--asm]
 
 Times are the best (minimum) round of each benchmark; ratios are baseline time
 over ``pentapod_kin`` time from the same run, so they survive a noisy machine

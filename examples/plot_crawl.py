@@ -1,5 +1,5 @@
-"""A crawl on four legs: leg 0 disabled, the issue's walk and turn
-===================================================================
+"""A crawl on four legs: leg 0 disabled, the qualification walk and turn
+==========================================================================
 
 Leg 0 (pointing along x) is disabled: it is held tucked up and the other four
 crawl, one foot in the air at a time, their neutral feet spread evenly round

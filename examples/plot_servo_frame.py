@@ -11,7 +11,7 @@ the whole frame, the right one zooms onto 0.95..2.05 ms, the servos' 1..2 ms ran
 Run headless from the repository root; it writes ``servo_frame.png`` in the
 working folder::
 
-    MPLBACKEND=Agg /work/venv/bin/python examples/plot_servo_frame.py
+    MPLBACKEND=Agg python examples/plot_servo_frame.py
 """
 
 # %%

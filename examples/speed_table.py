@@ -7,7 +7,7 @@ second walk (the first steps excluded), and the table gives the best command
 for each heading. The turning rate is measured the same way for turns on the
 spot. Prints a markdown table. Run::
 
-    /work/venv/bin/python examples/speed_table.py
+    python examples/speed_table.py
 """
 
 # %%

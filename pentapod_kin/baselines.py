@@ -2,7 +2,7 @@
 
 Two versions of :func:`~pentapod_kin.inverse`, :func:`~pentapod_kin.forward`
 and :func:`~pentapod_kin.in_workspace`, computing the same equations (the
-report's equations 1-12, repaired as in DESIGN.md) with the same joint-limit
+report's equations 1-12, repaired as in the design notes) with the same joint-limit
 check, clamp rule and NaN marks:
 
 - :class:`NumpyKinematics`: NumPy-vectorised over the whole batch, the way one

@@ -76,7 +76,7 @@ def benchmark_angles(robot: Robot, poses: int, seed: int = 0) -> np.ndarray:
     """Joint angles of the benchmarks, shape ``(poses, n_legs, 3)``.
 
     Drawn uniformly in the inner 90% of every joint range, as
-    ``shared/tools/native_baseline.py`` does; their feet are mostly reachable,
+    :mod:`pentapod_kin.native` does; their feet are mostly reachable,
     some not (so the ``ok`` mask matters).
     """
     lim = robot.joint_limits

@@ -24,7 +24,7 @@ __all__ = ["main"]
 
 EXIT_USAGE = 2
 
-#: Stability margin of a crawl on the legs left (the issue's, for disabled legs), metres.
+#: Stability margin of a crawl on the legs left (the required margin with legs disabled), metres.
 CRAWL_MARGIN = 0.005
 
 
@@ -240,7 +240,7 @@ def crawl_setup(robot: Robot, disabled_legs: Sequence[int]) -> tuple[Robot, dict
 
     With legs disabled, a robot with the default joint limits gets the wider
     coxa range beside the gap (:meth:`Robot.for_disabled_legs`; custom limits
-    are kept), and the planner crawls at the issue's 5 mm margin.
+    are kept), and the planner crawls at the required 5 mm margin.
     """
     disabled = tuple(disabled_legs)
     if not disabled:

@@ -1,7 +1,7 @@
 """Slow plain-Python references of every kernel.
 
 Written independently of the package, from the report's equations as stated
-(eqs. 1-14) with the repairs of DESIGN.md, one leg at a time with the math
+(eqs. 1-14) with the repairs listed in docs/design.md, one leg at a time with the math
 module, so the kernels can be checked against something simple.
 """
 

@@ -3,7 +3,7 @@
 import numpy as np
 
 #: Distance of each acos argument from +-1 beyond which the problem is well
-#: conditioned (DESIGN.md).
+#: conditioned (docs/design.md, "Accuracy").
 WELL_CONDITIONED = 1e-4
 
 

@@ -24,7 +24,7 @@ TOUCHDOWN_SLOPE = 0.1 + 1e-9
 LIMIT_RAD = 1e-12  # joint limits (inclusive)
 SPEED_RAD = 1e-9  # joint change per tick against servo_speed * dt
 GROUND_M = 1e-12
-MIN_MARGIN = 0.01  # the static stability margin, metres
+MIN_MARGIN = 0.01  # required static stability margin on flat ground, metres (docs/design.md)
 
 #: Commanded top speed for the qualification walk (m/s); the speed table
 #: (examples/speed_table.py) measures what the planner sustains.

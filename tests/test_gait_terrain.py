@@ -26,7 +26,8 @@ from .test_gait import check_trajectory
 DT = 0.01
 ROBOT = pk.Robot()
 
-#: Margins the issue asks for: on slopes and rough ground, and elsewhere (metres).
+#: Required stability margins: on slopes and rough ground, and elsewhere (metres;
+#: docs/design.md, "Test thresholds").
 ROUGH_MARGIN = 0.005
 FLAT_MARGIN = 0.01
 #: The report's 25% rule: flat progress / terrain progress for the same commands.
@@ -240,12 +241,12 @@ def test_contacts_must_be_a_bool_mask():
 
 # --------------------------------------------------------------------------- disabled legs
 
-#: Margin with a disabled leg (the issue's), metres.
+#: Required margin with a disabled leg, metres.
 DISABLED_MARGIN = 0.005
-#: The issue's disabled-leg test: 8 s at 0.1 m/s, then 4 s at 0.5 rad/s.
+#: The disabled-leg qualification walk: 8 s at 0.1 m/s, then 4 s at 0.5 rad/s.
 CRAWL_WALK_TICKS = round(8.0 / DT)
 CRAWL_TURN_TICKS = round(4.0 / DT)
-#: What the issue asks of each single disabled leg: metres walked in those 8 s
+#: What is required with any single leg disabled: metres walked in those 8 s
 #: at 0.1 m/s, then degrees turned in the 4 s at 0.5 rad/s.
 CRAWL_WALK_M = 0.4
 CRAWL_TURN_DEG = 60.0
@@ -306,8 +307,8 @@ def test_a_disabled_leg_is_tucked_up_and_the_others_crawl_and_turn(leg):
     assert turned >= CRAWL_TURN_DEG
 
 
-#: Crawling on a 10% incline or 20 mm blocks (beyond the issue, which asks the
-#: crawl on flat ground): what every disabled leg reaches, metres and degrees.
+#: Crawling on a 10% incline or 20 mm blocks (beyond the requirement, which asks
+#: for the crawl on flat ground): what every disabled leg reaches, metres and degrees.
 CRAWL_TERRAIN_WALK_M = 0.3
 CRAWL_TERRAIN_TURN_DEG = 60.0
 CRAWL_TERRAINS = {name: TERRAINS[name] for name in

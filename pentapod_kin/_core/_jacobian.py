@@ -1,7 +1,7 @@
 """Analytic leg Jacobian: d(foot in body frame) / d(theta, phi, alpha).
 
 ``p`` is ``Robot._params``; the column indices come from :mod:`pentapod_kin._core._params`.
-The foot of leg ``i`` is (the forward kinematics of DESIGN.md)::
+The foot of leg ``i`` is (the forward kinematics of docs/design.md)::
 
     r = A - B cos(phi) + C cos(alpha - phi)       radial distance from the hip
     z = hip_z + B sin(phi) + C sin(alpha - phi)   height
