@@ -5,7 +5,8 @@ angles (``theta, phi, alpha``, radians) are ``(..., n_legs, 3)``; masks are
 ``(..., n_legs)``; a single pose is ``(n_legs, 3)``. float32 input gives
 float32 output, anything else real gives float64; inputs are never modified.
 
-The angles are those of the report's equations 1-12, repaired as follows (the reasons are in the design notes, docs/design.md):
+The angles are those of the report's equations 1-12, repaired as follows (the
+reasons are in the design notes, ``docs/design.md``):
 
 - ``theta = atan2(x, y)`` in the leg frame (eq. 1): pi/2 with the coxa
   straight out, growing clockwise seen from above;
