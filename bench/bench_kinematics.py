@@ -1,8 +1,10 @@
 """Kinematics benchmarks: each kernel beside its NumPy and plain-Python baselines.
 
 Every timing here is paired with the baselines of :mod:`pentapod_kin.baselines`
-on the same data in the same run; ``bench/report.py`` turns the JSON into the
-table of the README (poses/s, ns per pose, ratio to each baseline). Run from
+on the same data in the same run (and, for ``inverse``, the C loop of
+:mod:`pentapod_kin.native`, skipped without a C compiler); ``bench/report.py``
+turns the JSON into the benchmark table of the docs (poses/s, ns per pose, ratio
+to each baseline). Run from
 the repository root::
 
     python -m pytest bench/bench_kinematics.py --benchmark-only \
@@ -17,6 +19,7 @@ import pytest
 from conftest import BATCH_SIZES
 
 import pentapod_kin as pk
+from pentapod_kin import native
 
 #: Slow cases (one call of a second or more) run this many rounds.
 SLOW_ROUNDS = 3
@@ -53,6 +56,21 @@ def test_batch(benchmark, bench_robot, baselines, bench_feet, bench_angles, op, 
         np.testing.assert_allclose(got, want, rtol=0, atol=1e-12)
     else:
         np.testing.assert_array_equal(got, want)
+
+
+@pytest.mark.parametrize("poses", BATCH_SIZES)
+def test_inverse_c_loop(benchmark, bench_robot, baselines, bench_feet, poses):
+    """The C loop of :mod:`pentapod_kin.native` (no limit check, no NaN marks), same feet."""
+    loop = native.compile_native(bench_robot)
+    if loop is None:
+        pytest.skip(f"C baseline unavailable: {native.unavailable_reason()}")
+    feet = np.ascontiguousarray(bench_feet[:poses])
+    out = np.empty_like(feet)
+    _tag(benchmark, "inverse", "c", poses)
+    benchmark(loop, feet, out)
+    ok = baselines["numpy"].inverse(feet)[1]
+    np.testing.assert_allclose(out[ok], baselines["numpy"].inverse(feet)[0][ok], rtol=0,
+                               atol=1e-9)
 
 
 @pytest.mark.parametrize("impl", ["pentapod_kin", "pentapod_kin out=", "numpy", "python"])

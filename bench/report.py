@@ -41,20 +41,22 @@ def _rows(benchmarks):
         for impl in sorted(i for i in impls if i.startswith("pentapod_kin")):
             t = impls[impl]
             ratios = [impls[base] / t if base in impls else float("nan")
-                      for base in ("numpy", "python")]
+                      for base in ("numpy", "python", "c")]
             yield op, poses, impl, t, ratios
 
 
 def _table(benchmarks):
     lines = [
-        "| call | poses | pentapod_kin | poses/s | ns per pose | vs NumPy | vs plain Python |",
-        "|---|---:|---|---:|---:|---:|---:|",
+        "| call | poses | pentapod_kin | poses/s | ns per pose | vs NumPy | vs plain Python "
+        "| vs C loop |",
+        "|---|---:|---|---:|---:|---:|---:|---:|",
     ]
-    for op, poses, impl, t, (vs_numpy, vs_python) in _rows(benchmarks):
+    for op, poses, impl, t, (vs_numpy, vs_python, vs_c) in _rows(benchmarks):
         variant = impl.removeprefix("pentapod_kin").strip() or "-"
         lines.append(
             f"| {op} | {poses:,} | {variant} | {poses / t:,.0f} | {t / poses * 1e9:,.1f} | "
-            f"{vs_numpy:.1f}x | {vs_python:.1f}x |"
+            f"{vs_numpy:.1f}x | {vs_python:.1f}x | "
+            + ("-" if vs_c != vs_c else f"{vs_c:.2f}x") + " |"
         )
     return "\n".join(lines)
 

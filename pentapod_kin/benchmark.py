@@ -3,7 +3,8 @@
 Every figure is measured in the same run as its baselines
 (:mod:`pentapod_kin.baselines`: the same equations vectorised with NumPy, and a
 plain-Python per-leg loop), so the ratios hold on a noisy shared machine better
-than the absolute times. Each timing is the best of several rounds, each round
+than the absolute times; :mod:`pentapod_kin.native` adds a C loop of the same
+equations where a C compiler is present. Each timing is the best of several rounds, each round
 long enough to average out the timer. ``bench/`` holds the pytest-benchmark
 suites that guard the same figures.
 """
@@ -174,6 +175,10 @@ def report(robot: Robot | None = None, quick: bool = False, file: TextIO = sys.s
                           else f"{b.seconds / t.seconds:.1f}x")
         print(f"| {t.op} | {t.poses:,} | {t.impl} | {t.poses_per_second:,.0f} | "
               f"{t.ns_per_pose:,.0f} | {ratios[0]} | {ratios[1]} |", file=file)
+    from .native import compare
+
+    print(f"\nagainst a C loop of the same equations ({sizes[-1]:,} poses):", file=file)
+    compare(robot, poses=sizes[-1], round_s=round_s, file=file)
     cycle = control_cycle_time(robot, round_s)
     print(f"\ncontrol cycle (planner step + servo pulses + two-timer schedule): "
           f"{cycle * 1e6:.1f} us; servo update-rate ceiling {1 / cycle:,.0f} Hz, "
