@@ -47,3 +47,11 @@ print(f"wrote design_tradeoff.png and design_tradeoff.csv ({results.size} design
 print(f"default robot: {default['max_speed']:.3f} m/s, peak torques theta/phi/alpha "
       f"{default['torque_theta']:.3f} / {default['torque_phi']:.3f} / "
       f"{default['torque_alpha']:.3f} N m")
+
+# sphinx_gallery_thumbnail_path = "images/design_tradeoff.png"
+# %%
+# The figure this writes (the site does not run this example: the sweep walks
+# every design for minutes):
+#
+# .. image:: /images/design_tradeoff.png
+#    :alt: maximum sustained speed against peak joint torque

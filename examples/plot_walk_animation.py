@@ -29,3 +29,11 @@ traj = simulate(robot, commands, dt=DT)
 anim = animate_walk(robot, traj, fps=12)
 anim.save("walk.gif", writer="pillow", fps=12)
 print(f"wrote walk.gif ({traj.t[-1]:.0f} s walk, minimum margin {traj.margin.min() * 1e3:.0f} mm)")
+
+# sphinx_gallery_thumbnail_path = "images/walk.gif"
+# %%
+# The animation this writes (every third frame, shrunk by ``docs/make_gallery.py``;
+# the site does not run this example, which takes about 20 s):
+#
+# .. image:: /images/walk.gif
+#    :alt: the walk in 3-D

@@ -1,0 +1,73 @@
+"""Sphinx configuration of the pentapod_kin site (``python -m sphinx -W -b html docs docs/_build/html``)."""
+
+import os
+import pathlib
+import sys
+
+ROOT = pathlib.Path(__file__).resolve().parent.parent
+sys.path.insert(0, str(ROOT))
+os.environ.setdefault("MPLBACKEND", "Agg")
+
+import pentapod_kin  # noqa: E402
+
+project = "pentapod_kin"
+author = "the pentapod_kin developers"
+copyright = "2026, the pentapod_kin developers"  # noqa: A001
+release = version = pentapod_kin.__version__
+
+extensions = [
+    "myst_parser",
+    "numpydoc",
+    "sphinx.ext.autodoc",
+    "sphinx.ext.autosummary",
+    "sphinx.ext.doctest",
+    "sphinx.ext.intersphinx",
+    "sphinx.ext.mathjax",
+    "sphinx_gallery.gen_gallery",
+]
+
+source_suffix = {".rst": "restructuredtext", ".md": "markdown"}
+exclude_patterns = ["_build", "images/README.md", "**.ipynb_checkpoints"]
+templates_path = ["_templates"]
+myst_heading_anchors = 3
+suppress_warnings = ["myst.header"]
+
+autosummary_generate = True
+autosummary_ignore_module_all = False
+autodoc_default_options = {"members": False}
+autodoc_typehints = "none"  # numpydoc's parameter lists carry the types
+numpydoc_show_class_members = False
+numpydoc_class_members_toctree = False
+numpydoc_xref_param_type = False
+
+intersphinx_mapping = {
+    "python": ("https://docs.python.org/3", None),
+    "numpy": ("https://numpy.org/doc/stable", None),
+}
+intersphinx_disabled_reftypes = ["*"]
+# the site must build offline (CI machines may have no network): no inventories are fetched
+intersphinx_mapping = {}
+
+#: Examples run when the site is built (the rest are slow; they show pre-made figures).
+FAST_EXAMPLES = r"plot_(workspace|stride_capacity|servo_frame|gait|terrain|crawl)\.py$"
+
+sphinx_gallery_conf = {
+    "examples_dirs": str(ROOT / "examples"),
+    "gallery_dirs": "auto_examples",
+    "filename_pattern": FAST_EXAMPLES,
+    "ignore_pattern": r"speed_table\.py$",
+    "download_all_examples": False,
+    "remove_config_comments": True,
+    "matplotlib_animations": False,
+    "within_subsection_order": "FileNameSortKey",
+    "abort_on_example_error": True,
+}
+
+html_theme = "pydata_sphinx_theme"
+html_title = "pentapod_kin"
+html_static_path = []
+html_theme_options = {
+    "navigation_with_keys": False,
+    "show_toc_level": 2,
+}
+html_context = {"default_mode": "light"}
