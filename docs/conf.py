@@ -1,4 +1,7 @@
-"""Sphinx configuration of the pentapod_kin site (``python -m sphinx -W -b html docs docs/_build/html``)."""
+"""Sphinx configuration of the pentapod_kin site.
+
+Build from the repository root: ``python -m sphinx -W -b html docs docs/_build/html``.
+"""
 
 import os
 import pathlib
@@ -40,13 +43,8 @@ numpydoc_show_class_members = False
 numpydoc_class_members_toctree = False
 numpydoc_xref_param_type = False
 
-intersphinx_mapping = {
-    "python": ("https://docs.python.org/3", None),
-    "numpy": ("https://numpy.org/doc/stable", None),
-}
-intersphinx_disabled_reftypes = ["*"]
-# the site must build offline (CI machines may have no network): no inventories are fetched
-intersphinx_mapping = {}
+# The site must build offline (CI machines may have no network), so no inventories are fetched.
+intersphinx_mapping: dict[str, tuple[str, None]] = {}
 
 #: Examples run when the site is built (the rest are slow; they show pre-made figures).
 FAST_EXAMPLES = r"plot_(workspace|stride_capacity|servo_frame|gait|terrain|crawl)\.py$"
