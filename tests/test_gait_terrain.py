@@ -339,7 +339,7 @@ def test_a_crawl_walks_every_way_from_a_stand(leg, heading):
     check_trajectory(robot, traj, DT, DISABLED_MARGIN)
     check_disabled_leg(robot, traj, leg)
     walked = traj.body[-1, :2]
-    # sideways drift off the commanded heading (not asserted: noted in the README)
+    # sideways drift off the commanded heading (not asserted: noted in docs/guide.md)
     drift = abs(walked[1] * math.cos(heading) - walked[0] * math.sin(heading))
     print(f"leg {leg} disabled, heading {math.degrees(heading):.0f} deg: "
           f"{np.hypot(*walked):.3f} m, drift {drift / np.hypot(*walked):.1%} of it")

@@ -1,24 +1,42 @@
-"""The README's Python examples run as written (in a scratch folder)."""
+"""Every Python code block of the README and of the docs pages runs on its own.
+
+Each block runs in a fresh namespace in a scratch folder, so none leans on an
+earlier one (a reader may copy any one of them). Shell blocks (installs,
+benchmarks, ROS) are not run here; the README's Quick start is run by CI.
+"""
 
 import pathlib
 import re
 
 import pytest
 
-README = pathlib.Path(__file__).parent.parent / "README.md"
-BLOCKS = re.findall(r"```python\n(.*?)```", README.read_text(encoding="utf-8"), re.S)
+ROOT = pathlib.Path(__file__).parent.parent
+README = ROOT / "README.md"
+PAGES = [README, *sorted((ROOT / "docs").glob("*.md"))]
+FENCE = re.compile(r"^```python\n(.*?)^```", re.S | re.M)
 
 
-def test_the_readme_has_examples():
-    assert len(BLOCKS) >= 5
+def blocks(path):
+    return FENCE.findall(path.read_text(encoding="utf-8"))
 
 
-def test_readme_examples_run_in_order(tmp_path, monkeypatch, capsys):
+CASES = [pytest.param(page, number, block, id=f"{page.relative_to(ROOT)}-{number}")
+         for page in PAGES for number, block in enumerate(blocks(page))]
+
+
+def test_the_readme_and_the_docs_have_examples():
+    assert len(blocks(README)) >= 3
+    assert len(blocks(ROOT / "docs" / "guide.md")) >= 5
+
+
+@pytest.mark.parametrize(("page", "number", "block"), CASES)
+def test_python_block_runs_on_its_own(tmp_path, monkeypatch, capsys, page, number, block):
     monkeypatch.chdir(tmp_path)
-    namespace = {"__name__": "readme"}  # not "__main__": the Dask block stays behind its guard
-    for number, block in enumerate(BLOCKS):
-        try:
-            exec(compile(block, f"README.md python block {number}", "exec"), namespace)
-        except Exception as exc:  # name the block that failed
-            pytest.fail(f"README python block {number} raised {exc!r}:\n{block}")
-    assert "1 5 7" in capsys.readouterr().out  # the remote-control example's printed counts
+    namespace = {"__name__": "docs_example"}  # not "__main__": the Dask block stays behind its guard
+    name = f"{page.relative_to(ROOT)} python block {number}"
+    try:
+        exec(compile(block, name, "exec"), namespace)
+    except Exception as exc:  # name the block that failed
+        pytest.fail(f"{name} raised {exc!r}:\n{block}")
+    if "decoder.feed(stream)" in block:  # the remote-control example's printed counts
+        assert "1 5 7" in capsys.readouterr().out

@@ -46,7 +46,7 @@ TALLY = Counter()
 
 
 def reference_frame(mode, seq, vx, vy, wz, length=15):
-    """The frame of the README's byte table, written out independently of remote.py."""
+    """The frame of the byte table in docs/protocols.md, written out independently of remote.py."""
     body = bytes([length, mode]) + seq.to_bytes(2, "little") + struct.pack("<fff", vx, vy, wz)
     crc = reference_crc(body)
     return b"\xa5\x5a" + body + bytes([crc & 0xFF, crc >> 8])
