@@ -32,7 +32,7 @@ def test_the_readme_and_the_docs_have_examples():
 @pytest.mark.parametrize(("page", "number", "block"), CASES)
 def test_python_block_runs_on_its_own(tmp_path, monkeypatch, capsys, page, number, block):
     monkeypatch.chdir(tmp_path)
-    namespace = {"__name__": "docs_example"}  # not "__main__": the Dask block stays behind its guard
+    namespace = {"__name__": "docs_example"}  # not "__main__": the Dask block keeps its guard
     name = f"{page.relative_to(ROOT)} python block {number}"
     try:
         exec(compile(block, name, "exec"), namespace)

@@ -1,9 +1,10 @@
 """The repository stands on its own: no file refers to a path outside it.
 
 A user who clones only this repository cannot follow a reference to a
-sibling folder (``../shared``), to notes kept elsewhere, to one development
-machine's absolute paths, or to a work-tracker entry ("the issue"); each such
-place must state the requirement or the reason itself. Every tracked text
+sibling folder, to notes kept elsewhere, to one development machine's
+absolute paths, or to an entry of a work tracker the reader has no access to;
+each such place must state the requirement or the reason itself (the patterns
+are in ``FORBIDDEN``). Every tracked text
 file is scanned (images and other binary files are skipped).
 """
 
@@ -56,8 +57,9 @@ def test_no_file_refers_outside_the_repository():
 
 
 @pytest.mark.parametrize("text", [
-    "see ../" + "shared/seed/report.txt", "repaired as in DESIGN" + ".md",
-    "run /work" + "/venv/bin/pytest", "the " + "issue's margin", "python " + "shared/tools/x.py",
+    "see ../" + "sha" + "red/seed/report.txt", "repaired as in DESIGN" + ".md",
+    "run /work" + "/venv/bin/pytest", "the " + "issue's margin",
+    "python " + "sha" + "red/tools/x.py",
 ])
 def test_the_scan_catches_each_kind(text):
     assert find_references(text)
