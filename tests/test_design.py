@@ -305,8 +305,8 @@ def test_options_are_checked_before_any_walk(call, message):
 def test_sweep_draws_a_progress_bar(capsys):
     design.sweep(axes={"tibia": [0.12, 0.13]}, progress=True, chunk_size=1, **QUICK)
     err = capsys.readouterr().err
-    assert "1/2 designs" in err and "2/2 designs" in err
-    assert err.endswith("/s\n")  # the finished bar ends its line
+    assert "1/2" in err and "2/2" in err and "design/s" in err
+    assert err.endswith("\n")  # the finished bar ends its line
 
 
 def test_csv_round_trip(tmp_path):
@@ -340,7 +340,7 @@ def test_dask_sweep_equals_in_process():
           distributed.Client(cluster) as client):
         bar = io.StringIO()
         there = design.sweep(axes=axes, client=client, chunk_size=1, progress=bar, **QUICK)
-    assert "4/4 designs" in bar.getvalue()
+    assert "4/4" in bar.getvalue()
     assert there.dtype == here.dtype
     for name in here.dtype.names:
         np.testing.assert_array_equal(there[name], here[name])

@@ -10,11 +10,11 @@ from __future__ import annotations
 
 import itertools
 import sys
-import time
 from collections.abc import Mapping, Sequence
 from typing import Any, TextIO
 
 import numpy as np
+from tqdm import tqdm
 
 from .._arrays import check_robot
 from .._scalars import integer
@@ -70,41 +70,14 @@ def _evaluate(base: Robot, changes: Sequence[Mapping[str, float]],
     return out
 
 
-class _ProgressBar:
-    """A one-line text progress bar on a stream (no dependency).
-
-    Parameters
-    ----------
-    total : int
-        Designs to evaluate.
-    stream : text stream
-        Where the bar is drawn; it is redrawn in place (carriage return) and
-        ends its line when ``total`` designs are done.
-    width : int, default 30
-        Characters between the brackets.
-    """
-
-    def __init__(self, total: int, stream: TextIO, width: int = 30) -> None:
-        self.total, self.stream, self.width = total, stream, width
-        self.done = 0
-        self.start = time.perf_counter()
-        self.update(0)
-
-    def update(self, n: int) -> None:
-        """Count ``n`` more designs done and redraw the bar with the rate so far."""
-        self.done += n
-        filled = round(self.width * self.done / max(self.total, 1))
-        elapsed = time.perf_counter() - self.start
-        rate = self.done / elapsed if elapsed > 0 else 0.0
-        self.stream.write(f"\rsweep [{'#' * filled}{'.' * (self.width - filled)}] "
-                          f"{self.done}/{self.total} designs, {rate:.2f}/s")
-        if self.done >= self.total:
-            self.stream.write("\n")
-        self.stream.flush()
+def _progress_bar(total: int, stream: TextIO) -> tqdm:
+    """Make a tqdm bar of ``total`` designs on ``stream``, redrawn after every chunk."""
+    return tqdm(total=total, file=stream, desc="sweep", unit="design", mininterval=0.0,
+                leave=True)
 
 
 def _run_here(base: Robot, chunks: list[list[dict[str, float]]], options: dict[str, Any],
-              bar: _ProgressBar | None) -> list[np.ndarray]:
+              bar: tqdm | None) -> list[np.ndarray]:
     """Evaluate the chunks one after the other in this process."""
     parts = []
     for chunk in chunks:
@@ -115,7 +88,7 @@ def _run_here(base: Robot, chunks: list[list[dict[str, float]]], options: dict[s
 
 
 def _run_on_dask(client: Any, base: Robot, chunks: list[list[dict[str, float]]],
-                 options: dict[str, Any], bar: _ProgressBar | None) -> list[np.ndarray]:
+                 options: dict[str, Any], bar: tqdm | None) -> list[np.ndarray]:
     """Evaluate the chunks as tasks on a Dask client; the parts come back in chunk order."""
     from distributed import as_completed
 
@@ -156,7 +129,7 @@ def sweep(
         As :func:`~pentapod_kin.design.design_metrics`; checked before any
         design is evaluated.
     progress : bool or text stream, default False
-        Draw a progress bar on stderr (True) or on the given stream.
+        Draw a progress bar (tqdm) on stderr (True) or on the given stream.
     client : dask.distributed.Client, optional
         Evaluate chunks of designs on this client's workers instead of here.
         The results are the same numbers, in the same order.
@@ -197,11 +170,15 @@ def sweep(
     chunks = [designs[i:i + chunk_size] for i in range(0, len(designs), chunk_size)]
     bar = None
     if progress:
-        bar = _ProgressBar(len(designs), sys.stderr if progress is True else progress)
-    if client is None:
-        parts = _run_here(base, chunks, options, bar)
-    else:
-        parts = _run_on_dask(client, base, chunks, options, bar)
+        bar = _progress_bar(len(designs), sys.stderr if progress is True else progress)
+    try:
+        if client is None:
+            parts = _run_here(base, chunks, options, bar)
+        else:
+            parts = _run_on_dask(client, base, chunks, options, bar)
+    finally:
+        if bar is not None:
+            bar.close()  # ends the bar's line
     if not parts:
         return np.zeros(0, dtype=_DTYPE)
     return np.concatenate(parts)
