@@ -24,6 +24,7 @@ from collections.abc import Mapping
 from typing import Any
 
 import numpy as np
+from numpy.typing import NDArray
 
 from ._core._params import pack_params
 
@@ -297,6 +298,21 @@ class Robot:
     """
 
     __slots__ = (*_FIELDS, "_params")
+
+    # The fields, set once in __init__ (the instance is frozen); arrays are read-only float64.
+    n_legs: int
+    body_radius: float
+    coxa: float
+    femur: float
+    tibia: float
+    mount_angles: NDArray[np.float64]
+    hip_positions: NDArray[np.float64]
+    joint_limits: NDArray[np.float64]
+    servo_speed: float
+    mass: float
+    stand_height: float
+    neutral_feet: NDArray[np.float64]
+    _params: NDArray[np.float64]
 
     def __init__(
         self,
