@@ -113,7 +113,7 @@ def check_out(out: Any, shape: tuple[int, ...], dtype: np.dtype, name: str) -> n
 
 
 
-def is_pose_candidate(robot: Any, value: Any) -> bool:
+def is_pose_candidate(robot: Any, value: object) -> bool:
     """Whether ``value`` may be one float64 pose for the single-pose fast path.
 
     A cheap pre-filter: exact types, 2-D, native float64 (builtin dtypes are

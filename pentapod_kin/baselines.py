@@ -108,15 +108,13 @@ class PythonKinematics:
 
     def __init__(self, robot: Robot) -> None:
         self.n_legs = robot.n_legs
-        self.legs = [
-            (
-                *(float(v) for v in robot.hip_positions[leg]),
-                math.cos(float(robot.mount_angles[leg])),
-                math.sin(float(robot.mount_angles[leg])),
-                [tuple(float(v) for v in row) for row in robot.joint_limits[leg]],
-            )
-            for leg in range(robot.n_legs)
-        ]
+        # per leg: hip x, y, z, cos and sin of the mount angle, (low, high) of each joint
+        self.legs: list[tuple[float, float, float, float, float, list[tuple[float, float]]]] = []
+        for leg in range(robot.n_legs):
+            hx, hy, hz = (float(v) for v in robot.hip_positions[leg])
+            gamma = float(robot.mount_angles[leg])
+            limits = [(float(lo), float(hi)) for lo, hi in robot.joint_limits[leg]]
+            self.legs.append((hx, hy, hz, math.cos(gamma), math.sin(gamma), limits))
         self.coxa, self.femur, self.tibia = robot.coxa, robot.femur, robot.tibia
 
     def solve_pose(self, pose: list) -> list:
@@ -133,7 +131,7 @@ class PythonKinematics:
             One tuple or ``None`` per leg.
         """
         a, b, c = self.coxa, self.femur, self.tibia
-        result = []
+        result: list[tuple[float, float, float] | None] = []
         for (hx, hy, hz, cg, sg, limits), (px, py, pz) in zip(self.legs, pose, strict=True):
             dx, dy = px - hx, py - hy
             x, y = cg * dx + sg * dy, cg * dy - sg * dx

@@ -15,7 +15,8 @@ import sys
 import time
 from collections.abc import Callable
 from dataclasses import dataclass
-from typing import TextIO
+from functools import partial
+from typing import Any, TextIO
 
 import numpy as np
 
@@ -94,20 +95,20 @@ def kinematics_timings(robot: Robot, sizes: tuple[int, ...], python_max: int,
     for poses in sizes:
         feet = forward(robot, benchmark_angles(robot, poses))
         angles = np.nan_to_num(inverse(robot, feet)[0])
-        calls = {
-            "inverse": (lambda f=feet: inverse(robot, f), numpy_k.inverse, python_k.inverse, feet),
-            "forward": (lambda a=angles: forward(robot, a), numpy_k.forward, python_k.forward,
+        calls: dict[str, tuple[Callable[[], object], Callable[[Any], object],
+                                Callable[[Any], object], np.ndarray]] = {
+            "inverse": (partial(inverse, robot, feet), numpy_k.inverse, python_k.inverse, feet),
+            "forward": (partial(forward, robot, angles), numpy_k.forward, python_k.forward,
                         angles),
-            "in_workspace": (lambda f=feet: in_workspace(robot, f), numpy_k.in_workspace,
+            "in_workspace": (partial(in_workspace, robot, feet), numpy_k.in_workspace,
                              python_k.in_workspace, feet),
         }
         for op, (ours, numpy_fn, python_fn, data) in calls.items():
             out.append(Timing(op, poses, "pentapod_kin", best_time(ours, round_s)))
-            out.append(Timing(op, poses, "numpy", best_time(lambda d=data, f=numpy_fn: f(d),
-                                                            round_s)))
+            out.append(Timing(op, poses, "numpy", best_time(partial(numpy_fn, data), round_s)))
             if poses <= python_max:
                 out.append(Timing(op, poses, "python", best_time(
-                    lambda d=data, f=python_fn: f(d), round_s, rounds=3)))
+                    partial(python_fn, data), round_s, rounds=3)))
     return out
 
 

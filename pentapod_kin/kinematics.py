@@ -22,9 +22,10 @@ the same way, so ``inverse(forward(q)) == q`` on that branch.
 
 from __future__ import annotations
 
-from typing import Any
+from typing import Any, cast
 
 import numpy as np
+from numpy.typing import ArrayLike, NDArray
 
 from ._arrays import as_leg_batch, check_out, check_robot, flat_views, is_pose_candidate
 from ._core._kernels import (
@@ -43,9 +44,15 @@ from .robot import Robot
 __all__ = ["inverse", "forward", "in_workspace", "leg_points"]
 
 
+#: Float arrays of the results: float64, or float32 for float32 input.
+FloatArray = NDArray[np.floating[Any]]
+#: Boolean masks.
+BoolArray = NDArray[np.bool_]
+
+
 def inverse(
-    robot: Robot, feet: Any, out: tuple[np.ndarray, np.ndarray] | None = None
-) -> tuple[np.ndarray, np.ndarray]:
+    robot: Robot, feet: ArrayLike, out: tuple[FloatArray, BoolArray] | None = None
+) -> tuple[FloatArray, BoolArray]:
     """Joint angles that put each foot where asked.
 
     Parameters
@@ -86,14 +93,15 @@ def inverse(
         # writeable float64/bool outputs (TypeError otherwise) and it checks the
         # shapes itself, so anything unusual falls through to the checked path,
         # which gives the same answer or the error message.
+        pose = cast("NDArray[np.float64]", feet)  # is_pose_candidate: a 2-D float64 ndarray
         try:
             if out is None:
-                n = feet.shape[0]
+                n = pose.shape[0]
                 angles, ok = np.empty((n, 3)), np.empty(n, dtype=np.bool_)
-                if inverse_pose_kernel(feet, robot._params, angles, ok):
+                if inverse_pose_kernel(pose, robot._params, angles, ok):
                     return angles, ok
             elif type(out) is tuple and len(out) == 2 and (
-                inverse_pose_kernel(feet, robot._params, out[0], out[1])
+                inverse_pose_kernel(pose, robot._params, out[0], out[1])
             ):
                 return out
         except TypeError:
@@ -101,7 +109,8 @@ def inverse(
     return _inverse(robot, feet, out)
 
 
-def _inverse(robot: Robot, feet: Any, out: tuple[np.ndarray, np.ndarray] | None):
+def _inverse(robot: Robot, feet: ArrayLike,
+             out: tuple[FloatArray, BoolArray] | None) -> tuple[FloatArray, BoolArray]:
     """:func:`inverse` for any input: checks, conversions, any batch shape."""
     check_robot(robot)
     a = as_leg_batch(feet, robot.n_legs, "feet")
@@ -121,7 +130,7 @@ def _inverse(robot: Robot, feet: Any, out: tuple[np.ndarray, np.ndarray] | None)
     return angles, ok
 
 
-def in_workspace(robot: Robot, feet: Any, out: np.ndarray | None = None) -> np.ndarray:
+def in_workspace(robot: Robot, feet: ArrayLike, out: BoolArray | None = None) -> BoolArray:
     """Whether each foot is reachable inside the joint limits.
 
     Parameters
@@ -154,7 +163,8 @@ def in_workspace(robot: Robot, feet: Any, out: np.ndarray | None = None) -> np.n
     return ok
 
 
-def forward(robot: Robot, angles: Any, out: np.ndarray | None = None) -> np.ndarray:
+def forward(robot: Robot, angles: ArrayLike,
+            out: FloatArray | None = None) -> FloatArray:
     """Foot positions for given joint angles.
 
     Parameters
@@ -187,7 +197,7 @@ def forward(robot: Robot, angles: Any, out: np.ndarray | None = None) -> np.ndar
     return feet
 
 
-def leg_points(robot: Robot, angles: Any) -> np.ndarray:
+def leg_points(robot: Robot, angles: ArrayLike) -> FloatArray:
     """Joint positions of every leg, for plotting and collision checks.
 
     Parameters

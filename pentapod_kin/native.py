@@ -220,7 +220,7 @@ def compare(robot: Robot | None = None, poses: int = 200_000, round_s: float = 0
     NativeComparison
     """
     robot = Robot() if robot is None else robot
-    feet = np.ascontiguousarray(forward(robot, benchmark_angles(robot, poses)))
+    feet = np.ascontiguousarray(forward(robot, benchmark_angles(robot, poses)), dtype=np.float64)
     numpy_k = NumpyKinematics(robot)
     angles, ok = inverse(robot, feet)
     ref, ok_ref = numpy_k.inverse(feet)

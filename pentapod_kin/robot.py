@@ -20,7 +20,7 @@ from __future__ import annotations
 import json
 import math
 import operator
-from collections.abc import Mapping
+from collections.abc import Callable, Iterable, Mapping
 from typing import Any
 
 import numpy as np
@@ -128,7 +128,9 @@ def default_joint_limits(mount_angles: np.ndarray, disabled_legs: Any = ()) -> n
     return limits
 
 
-def _planar_reachable(reach, drop, coxa, femur, tibia, phi_limits, alpha_limits):
+def _planar_reachable(reach: Any, drop: Any, coxa: float, femur: float, tibia: float,
+                      phi_limits: NDArray[np.float64],
+                      alpha_limits: NDArray[np.float64]) -> NDArray[np.bool_]:
     """Mask of feet inside the phi/alpha limits, in the leg's vertical plane.
 
     ``reach`` is the foot's horizontal distance from the hip, ``drop`` its depth
@@ -150,7 +152,8 @@ def _planar_reachable(reach, drop, coxa, femur, tibia, phi_limits, alpha_limits)
     )
 
 
-def _default_stance(coxa, femur, tibia, joint_limits):
+def _default_stance(coxa: float, femur: float, tibia: float,
+                    joint_limits: NDArray[np.float64]) -> tuple[float, NDArray[np.float64]]:
     """Standing height and neutral reach that give each foot the largest room.
 
     For each candidate height (5 mm grid) the radial interval of reach that is
@@ -210,7 +213,7 @@ _FIELDS = (
 )
 
 
-def _check_fields(names) -> None:
+def _check_fields(names: Iterable[str]) -> None:
     unknown = set(names) - set(_FIELDS)
     if unknown:
         raise ValueError(f"unknown Robot field(s) {sorted(unknown)}; known: {list(_FIELDS)}")
@@ -407,7 +410,7 @@ class Robot:
     def __delattr__(self, name: str) -> None:
         raise AttributeError(f"Robot is frozen; cannot delete {name!r}")
 
-    def __reduce__(self):
+    def __reduce__(self) -> tuple[Callable[[dict[str, Any]], Robot], tuple[dict[str, Any]]]:
         return (_robot_from_dict, (self.to_dict(),))
 
     def __eq__(self, other: object) -> bool:
@@ -560,7 +563,8 @@ _DERIVED_FROM = {
 }
 
 
-def _neutral_reach_at(height, coxa, femur, tibia, limits):
+def _neutral_reach_at(height: float, coxa: float, femur: float, tibia: float,
+                      limits: NDArray[np.float64]) -> NDArray[np.float64]:
     reach = np.arange(0.0, coxa + femur + tibia + 1e-3, 1e-3)
     ok = _planar_reachable(reach, height, coxa, femur, tibia, limits[:, 1], limits[:, 2])
     if not ok.any(axis=1).all():
