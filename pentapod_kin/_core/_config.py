@@ -10,12 +10,14 @@ file of each kernel, so globals read by kernels must be constants, and a change
 here needs the ``__pycache__/*.nb[ic]`` files cleared.
 """
 
+from typing import Any
+
 FASTMATH = {"nsz", "arcp", "afn"}
 
-JIT = {"cache": True, "nogil": True, "fastmath": FASTMATH, "error_model": "numpy"}
+JIT: dict[str, Any] = {"cache": True, "nogil": True, "fastmath": FASTMATH, "error_model": "numpy"}
 
 #: The same, for the multi-threaded variants of the batch kernels.
-PARALLEL_JIT = {**JIT, "parallel": True}
+PARALLEL_JIT: dict[str, Any] = {**JIT, "parallel": True}
 
 #: An ``acos`` argument this close to +-1 is clamped: the point is on the reach
 #: boundary and reachable. Beyond it the foot is out of reach.

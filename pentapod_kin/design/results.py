@@ -30,6 +30,9 @@ _DTYPE = np.dtype(
     + [("feasible", np.bool_)]
     + [(name, np.float64) for name in METRIC_FIELDS[1:]]
 )
+#: The column names, in order (a structured dtype always has names).
+_NAMES: tuple[str, ...] = tuple(SWEEP_FIELDS) + ("feasible",) + tuple(METRIC_FIELDS[1:])
+assert _DTYPE.names == _NAMES
 
 
 def save_csv(results: np.ndarray, path: str) -> None:
@@ -57,10 +60,10 @@ def save_csv(results: np.ndarray, path: str) -> None:
     if not isinstance(results, np.ndarray) or results.dtype != _DTYPE:
         raise ValueError("results must be the structured array that sweep() returns, got "
                          f"{getattr(results, 'dtype', type(results).__name__)}")
-    columns = np.column_stack([results[name].astype(np.float64) for name in _DTYPE.names])
-    fmt = ["%d" if name == "feasible" else "%.17g" for name in _DTYPE.names]
-    np.savetxt(path, columns.reshape(-1, len(_DTYPE.names)), fmt=fmt, delimiter=",",
-               header=",".join(_DTYPE.names), comments="")
+    columns = np.column_stack([results[name].astype(np.float64) for name in _NAMES])
+    fmt = ["%d" if name == "feasible" else "%.17g" for name in _NAMES]
+    np.savetxt(path, columns.reshape(-1, len(_NAMES)), fmt=fmt, delimiter=",",
+               header=",".join(_NAMES), comments="")
 
 
 def load_csv(path: str) -> np.ndarray:
@@ -85,9 +88,9 @@ def load_csv(path: str) -> np.ndarray:
     """
     with open(path, encoding="utf-8") as fh:
         header = fh.readline().strip().split(",")
-    if tuple(header) != _DTYPE.names:
+    if tuple(header) != _NAMES:
         raise ValueError(f"{path} is not a design sweep CSV: header {header}, "
-                         f"expected {list(_DTYPE.names)}")
+                         f"expected {list(_NAMES)}")
     table = np.loadtxt(path, delimiter=",", skiprows=1, ndmin=2)
     results = np.zeros(table.shape[0], dtype=_DTYPE)
     for i, name in enumerate(_DTYPE.names):

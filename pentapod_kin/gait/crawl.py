@@ -19,7 +19,7 @@ from .._core._config import JIT
 from .._core._frames import rotation_rows, to_body
 from ..robot import Robot
 from .footholds import STILL, Footholds, liftable
-from .params import GaitParams
+from .params import ResolvedGaitParams
 from .stability import landed_feet, margin, nearest_inside
 from .stepping import Stepping
 from .swing import solve_one
@@ -88,7 +88,7 @@ class Crawl(Stepping):
         Control period, seconds (an escape move ends on its goal).
     """
 
-    def __init__(self, robot: Robot, params: GaitParams, footholds: Footholds,
+    def __init__(self, robot: Robot, params: ResolvedGaitParams, footholds: Footholds,
                  disabled_legs: tuple[int, ...], dt: float) -> None:
         super().__init__(robot, params, footholds)
         self.disabled_legs = disabled_legs

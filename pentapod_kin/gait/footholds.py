@@ -28,7 +28,7 @@ from .._core._config import JIT
 from ..frames import pose_rotation
 from ..robot import Robot
 from .ground import Ground
-from .params import GaitParams
+from .params import ResolvedGaitParams
 from .stability import landed_feet, margin, margin_batch
 from .swing import swing_time, swing_times
 from .walk import Walk
@@ -73,7 +73,7 @@ def foot_motion(command: np.ndarray, xy: np.ndarray) -> np.ndarray:
 class Footholds:
     """Look-ahead, swing timing and foothold choice for one robot on one ground."""
 
-    def __init__(self, robot: Robot, params: GaitParams, ground: Ground) -> None:
+    def __init__(self, robot: Robot, params: ResolvedGaitParams, ground: Ground) -> None:
         self.robot, self.params, self.ground = robot, params, ground
         n = robot.n_legs
         self._offsets = np.linspace(-1.0, 1.0, params.chord_count)

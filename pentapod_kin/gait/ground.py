@@ -15,7 +15,7 @@ import numpy as np
 
 from ..frames import pose_rotation, pose_to_body
 from ..terrain import Terrain, flat, is_flat
-from .params import GaitParams
+from .params import ResolvedGaitParams
 
 __all__ = ["Ground"]
 
@@ -46,7 +46,7 @@ class Ground:
         If ``terrain`` is not callable.
     """
 
-    def __init__(self, terrain: Any, params: GaitParams) -> None:
+    def __init__(self, terrain: Any, params: ResolvedGaitParams) -> None:
         self.terrain = _as_terrain(terrain)
         self.flat = is_flat(self.terrain)
         self._params = params

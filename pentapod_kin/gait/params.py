@@ -14,10 +14,10 @@ Times, gains, fractions and counts do not scale.
 from __future__ import annotations
 
 import dataclasses
-from collections.abc import Mapping
+from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field
 from types import MappingProxyType
-from typing import Any
+from typing import TYPE_CHECKING, Any, cast
 
 from .._scalars import integer, non_negative, one_of, positive, real
 
@@ -240,7 +240,7 @@ class GaitParams:
         """Return a copy with ``changes`` applied (and validated)."""
         return dataclasses.replace(self, **changes)
 
-    def for_robot(self, robot: Any) -> GaitParams:
+    def for_robot(self, robot: Any) -> ResolvedGaitParams:
         """Return a copy with every scaled field that is None given its value for ``robot``.
 
         Parameters
@@ -250,13 +250,47 @@ class GaitParams:
         Returns
         -------
         GaitParams
-            No field None: each scaled one is ``fractions[name] * L`` with
+            No field None (typed as ``ResolvedGaitParams`` for the checker): each
+            scaled one is ``fractions[name] * L`` with
             ``L = robot.coxa + robot.femur + robot.tibia``.
         """
         leg = robot.coxa + robot.femur + robot.tibia
         filled = {name: fraction * leg for name, fraction in self.fractions.items()
                   if getattr(self, name) is None}
-        return dataclasses.replace(self, **filled) if filled else self
+        # every scaled field is in fractions (checked on construction), so none is left None
+        return cast("ResolvedGaitParams", dataclasses.replace(self, **filled) if filled else self)
+
+
+if TYPE_CHECKING:
+    class ResolvedGaitParams(GaitParams):
+        """A :class:`GaitParams` after :meth:`~GaitParams.for_robot`: no scaled field is None.
+
+        Only for the type checker; at run time it is :class:`GaitParams`.
+        """
+
+        min_margin: float
+        lift_height: float
+        foothold_margin: float
+        touchdown_speed: float
+        swing_band: float
+        lookahead_step: float
+        lookahead_tolerance: float
+        chord_span: float
+        support_reach: float
+        support_step: float
+        edge_ring: float
+        edge_tolerance: float
+        lift_margin_buffer: float
+        settle_speed: float
+        sway_speed: float
+        sway_margin: float
+        crawl_half_stride: float
+        crawl_turning: float
+        gap_room: float
+        escape_reach: float
+        escape_step: float
+else:
+    ResolvedGaitParams = GaitParams
 
 
 def _rebuild(values: dict[str, Any]) -> GaitParams:
@@ -292,7 +326,7 @@ def _attitude(value: Any, name: str) -> str:
 
 
 #: How each field is checked (a scaled field that is None is filled later).
-_RULES = {
+_RULES: dict[str, Callable[[Any, str], Any]] = {
     "min_margin": _length,
     "lift_height": _positive_length,
     "foothold_margin": _length,

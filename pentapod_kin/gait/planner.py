@@ -34,7 +34,7 @@ from .body_motion import body_kernel
 from .crawl import Crawl
 from .footholds import Footholds
 from .ground import Ground
-from .params import GaitParams
+from .params import GaitParams, ResolvedGaitParams
 from .stability import landed_feet, margin
 from .state import GaitState
 from .stepping import FreeGait, Stepping
@@ -87,7 +87,7 @@ def _as_pose(value: Any, name: str) -> np.ndarray:
 
 
 def _as_params(robot: Robot, params: Any, disabled: tuple[int, ...],
-               options: dict[str, Any]) -> GaitParams:
+               options: dict[str, Any]) -> ResolvedGaitParams:
     if params is None:
         params = GaitParams.crawl() if disabled else GaitParams()
     elif not isinstance(params, GaitParams):
@@ -278,12 +278,12 @@ command_timeout, touchdown_speed : optional
     @property
     def min_margin(self) -> float:
         """``params.min_margin``, metres."""
-        return float(self._params.min_margin)  # type: ignore[arg-type]  # resolved: never None
+        return float(self._params.min_margin)
 
     @property
     def lift_height(self) -> float:
         """``params.lift_height``, metres."""
-        return float(self._params.lift_height)  # type: ignore[arg-type]  # resolved: never None
+        return float(self._params.lift_height)
 
     @property
     def command_timeout(self) -> float:
@@ -415,7 +415,7 @@ command_timeout, touchdown_speed : optional
     def _replan_swings(self) -> None:
         """Choose new footholds for the swings not yet far along, for a new command."""
         w, footholds = self._walk, self._footholds
-        for leg in np.flatnonzero(~w.contact & w.active & (w.phase < 0.5)):
+        for leg in np.flatnonzero(~w.contact & w.active & (w.phase < 0.5)).tolist():
             target = footholds.choose(w, leg, w.command, self._stepping.chord_rule)
             lift = footholds.clear_lift(w, leg, target)
             if footholds.swing_time(w, leg, target, lift) >= 0:

@@ -110,7 +110,7 @@ def steps_to_neutral(planner: Planner, state: GaitState) -> Trajectory | None:
             return None
         q[0, leg] = angles[leg]
         contact[leg] = False
-        moves = []
+        moves: list[np.ndarray] = []
         for a, b in itertools.pairwise(q[:, leg]):
             ticks = max(1, math.ceil(np.abs(b - a).max() / max_step - _TIME_TOL))
             moves.extend(a + (b - a) * (k / ticks) for k in range(1, ticks + 1))

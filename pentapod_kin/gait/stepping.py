@@ -21,7 +21,7 @@ import numpy as np
 
 from ..robot import Robot
 from .footholds import Footholds
-from .params import GaitParams
+from .params import ResolvedGaitParams
 from .stability import margin
 from .swing import start_swing
 from .walk import Walk
@@ -52,7 +52,7 @@ class Stepping:
     footholds : Footholds
     """
 
-    def __init__(self, robot: Robot, params: GaitParams, footholds: Footholds) -> None:
+    def __init__(self, robot: Robot, params: ResolvedGaitParams, footholds: Footholds) -> None:
         self.robot, self.params, self.footholds = robot, params, footholds
         self.due = np.zeros(robot.n_legs, dtype=np.bool_)
         self.sequence = lift_sequence(robot.n_legs)
@@ -97,7 +97,7 @@ class Stepping:
         footholds = self.footholds
         target = (footholds.choose(walk, leg, command, self.chord_rule) if support_for is None
                   else footholds.supporting(walk, leg, support_for))
-        if support_for is not None and target is None:
+        if target is None:  # no supporting foothold (choose always finds one)
             return False
         neutral = footholds.neutral(walk, leg)
         low = self.params.low_lift

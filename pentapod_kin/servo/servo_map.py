@@ -7,6 +7,7 @@ from collections.abc import Mapping
 from typing import Any
 
 import numpy as np
+from numpy.typing import NDArray
 
 from .._arrays import as_leg_batch, check_robot
 from ..robot import JOINT_NAMES, Robot
@@ -166,6 +167,23 @@ class ServoMap:
 
     __slots__ = ("robot", *_SERVO_FIELDS, "_gain", "_bias", "_lo", "_hi", "_pulse_lo",
                  "_pulse_hi", "_joint_of_channel")
+
+    # The fields, set once in __init__ (the instance is frozen); arrays are read-only.
+    robot: Robot
+    channels: NDArray[np.int64]
+    offsets: NDArray[np.float64]
+    directions: NDArray[np.float64]
+    at_0_us: NDArray[np.float64]
+    at_180_us: NDArray[np.float64]
+    trim_us: NDArray[np.float64]
+    pulse_range_us: NDArray[np.float64]
+    _gain: NDArray[np.float64]
+    _bias: NDArray[np.float64]
+    _lo: NDArray[np.float64]
+    _hi: NDArray[np.float64]
+    _pulse_lo: NDArray[np.float64]
+    _pulse_hi: NDArray[np.float64]
+    _joint_of_channel: NDArray[np.intp] | None
 
     def __init__(
         self,
