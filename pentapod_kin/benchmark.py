@@ -176,6 +176,10 @@ def report(robot: Robot | None = None, quick: bool = False, file: TextIO = sys.s
                           else f"{b.seconds / t.seconds:.1f}x")
         print(f"| {t.op} | {t.poses:,} | {t.impl} | {t.poses_per_second:,.0f} | "
               f"{t.ns_per_pose:,.0f} | {ratios[0]} | {ratios[1]} |", file=file)
+    print("\nsingle pose: one (n_legs, 3) pose per call, as a control loop makes; "
+          "'pentapod_kin' allocates its outputs each call, 'pentapod_kin out=' writes into "
+          "arrays allocated once (inverse(robot, feet, out=(angles, ok))), 'python' is the "
+          "plain-Python per-leg loop.", file=file)
     from .native import compare
 
     print(f"\nagainst a C loop of the same equations ({sizes[-1]:,} poses):", file=file)

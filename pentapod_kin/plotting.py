@@ -18,6 +18,8 @@ from .kinematics import in_workspace, inverse, leg_points
 from .robot import Robot
 
 if TYPE_CHECKING:
+    from types import ModuleType
+
     from matplotlib.animation import FuncAnimation
     from matplotlib.figure import Figure
 
@@ -36,7 +38,7 @@ __all__ = [
 _MM = 1000.0
 
 
-def _pyplot():
+def _pyplot() -> ModuleType:
     try:
         import matplotlib.pyplot as plt
     except ImportError as exc:  # pragma: no cover - depends on the install
@@ -280,7 +282,7 @@ def animate_walk(
     fig = plt.figure(figsize=(7, 6))
     ax = fig.add_subplot(projection="3d")
 
-    def draw(frame: int):
+    def draw(frame: int) -> tuple[()]:
         ax.cla()
         k = rows[frame]
         cx, cy = traj.body[k, :2] * _MM
