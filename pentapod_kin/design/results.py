@@ -93,6 +93,6 @@ def load_csv(path: str) -> np.ndarray:
                          f"expected {list(_NAMES)}")
     table = np.loadtxt(path, delimiter=",", skiprows=1, ndmin=2)
     results = np.zeros(table.shape[0], dtype=_DTYPE)
-    for i, name in enumerate(_DTYPE.names):
+    for i, name in enumerate(_NAMES):
         results[name] = table[:, i]
     return results

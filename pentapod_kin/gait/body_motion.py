@@ -15,6 +15,7 @@ import math
 
 import numpy as np
 from numba import njit
+from numpy.typing import NDArray
 
 from .._core._boundary import solve_foot
 from .._core._config import JIT
@@ -24,9 +25,16 @@ from .swing import solve_within
 
 __all__: list[str] = []
 
+# Array types of the kernels' arguments (Numba compiles them for these dtypes).
+_F = NDArray[np.float64]
+_B = NDArray[np.bool_]
+#: ``rotation_rows``: the nine entries of a rotation matrix, row by row.
+_Rows = tuple[float, float, float, float, float, float, float, float, float]
+
 
 @njit(**JIT)
-def _held_stays(p, leg, r, new_pose, feet, held_world, prev, max_step, angles):
+def _held_stays(p: _F, leg: int, r: _Rows, new_pose: _F, feet: _F, held_world: _F, prev: _F,
+                max_step: float, angles: _F) -> bool:
     """Whether a held swing foot can reach its held point and stay where it is in the world."""
     bx, by, bz = to_body(r, new_pose, held_world[leg, 0], held_world[leg, 1],
                          held_world[leg, 2])
@@ -41,9 +49,11 @@ def _held_stays(p, leg, r, new_pose, feet, held_world, prev, max_step, angles):
 
 
 @njit(**JIT)
-def feasible(p, pose, twist, settle, scale, dt, feet, stance, prev, max_step, floor, lift,
-             target_body, due, due_floor, landed, margins, liftable, held, held_world,
-             active, new_pose, angles):
+def feasible(p: _F, pose: _F, twist: _F, settle: _F, scale: float, dt: float, feet: _F,
+             stance: _B, prev: _F, max_step: float, floor: float, lift: float,
+             target_body: _F, due: _B, due_floor: _F, landed: _F, margins: _F,
+             liftable: _B, held: _B, held_world: _F, active: _B, new_pose: _F,
+             angles: _F) -> bool:
     """Whether ``scale`` of the twist (and the settle) keeps every limit; writes the pose."""
     integrate(pose, scale * twist[0], scale * twist[1], scale * twist[2], dt, new_pose)
     new_pose[2] += settle[0]
@@ -80,9 +90,10 @@ def feasible(p, pose, twist, settle, scale, dt, feet, stance, prev, max_step, fl
 
 
 @njit(**JIT)
-def body_kernel(p, pose, twist, settle, dt, feet, stance, prev, max_step, min_margin,
-                lift_margin, lift, target_body, due, held, held_world, active, bisections,
-                new_pose, angles):
+def body_kernel(p: _F, pose: _F, twist: _F, settle: _F, dt: float, feet: _F, stance: _B,
+                prev: _F, max_step: float, min_margin: float, lift_margin: float,
+                lift: float, target_body: _F, due: _B, held: _B, held_world: _F,
+                active: _B, bisections: int, new_pose: _F, angles: _F) -> float:
     """Largest scale in [0, 1] of ``twist`` this tick that keeps every limit.
 
     ``settle`` is the change of body height, roll and pitch asked this tick
@@ -122,7 +133,7 @@ def body_kernel(p, pose, twist, settle, dt, feet, stance, prev, max_step, min_ma
     for leg in range(n):
         due_floor[leg] = min(due_floor[leg], lift_margin)
 
-    def fits(scale, floor):
+    def fits(scale: float, floor: float) -> bool:
         return feasible(p, pose, twist, settle, scale, dt, feet, stance, prev, max_step, floor,
                         lift, target_body, due, due_floor, landed, margins, liftable, held,
                         held_world, active, new_pose, angles)

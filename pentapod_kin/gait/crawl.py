@@ -13,6 +13,7 @@ import math
 
 import numpy as np
 from numba import njit
+from numpy.typing import NDArray
 
 from .._core._boundary import solve_foot
 from .._core._config import JIT
@@ -47,7 +48,9 @@ def offset_grid(reach: float, step: float) -> np.ndarray:
 
 
 @njit(**JIT)
-def first_lift_pose(p, pose, feet, stance, leg, offsets, need, lift):
+def first_lift_pose(p: NDArray[np.float64], pose: NDArray[np.float64], feet: NDArray[np.float64],
+                    stance: NDArray[np.bool_], leg: int, offsets: NDArray[np.float64],
+                    need: float, lift: float) -> int:
     """Index of the first body offset from which ``leg`` can lift; -1 if none.
 
     There, the stance feet but ``leg`` keep ``need`` of margin, and every

@@ -18,6 +18,7 @@ from collections.abc import Callable
 
 import numpy as np
 from numba import njit
+from numpy.typing import NDArray
 
 from .._core._boundary import (
     boundary_distance_kernel,
@@ -44,7 +45,8 @@ ChordRule = Callable[[np.ndarray, np.ndarray], np.ndarray]
 
 
 @njit(**JIT)
-def liftable(p, leg, points, lift, clearance):
+def liftable(p: NDArray[np.float64], leg: int, points: NDArray[np.float64], lift: float,
+             clearance: float) -> NDArray[np.bool_]:
     """Mask of body-frame ground points ``(K, 3)`` fit for a foothold.
 
     A point is fit if it is reachable there and at ``lift`` above, at least

@@ -13,15 +13,20 @@ from typing import Any
 
 import numpy as np
 from numba import njit
+from numpy.typing import NDArray
 
 from .._core._config import JIT
 from .._core._frames import rotation_rows, to_world
 
 __all__ = ["convex_hull", "support_margin"]
 
+# Array types of the kernels' arguments (Numba compiles them for these dtypes).
+_F = NDArray[np.float64]
+_B = NDArray[np.bool_]
+
 
 @njit(**JIT)
-def hull_kernel(feet, stance, hx, hy):
+def hull_kernel(feet: _F, stance: _B, hx: _F, hy: _F) -> int:
     """Convex hull (monotone chain, counter-clockwise) of the stance feet's ``(x, y)``.
 
     Writes the corners to ``hx, hy`` (at least ``2 n`` long) and returns how
@@ -63,7 +68,7 @@ def hull_kernel(feet, stance, hx, hy):
 
 
 @njit(**JIT)
-def margin(feet, stance, cx, cy):
+def margin(feet: _F, stance: _B, cx: float, cy: float) -> float:
     """Signed distance of ``(cx, cy)`` to the hull of the stance feet, positive inside."""
     hx = np.empty(2 * feet.shape[0])
     hy = np.empty(2 * feet.shape[0])
@@ -87,14 +92,14 @@ def margin(feet, stance, cx, cy):
 
 
 @njit(**JIT)
-def margin_batch(feet, stance, com, out):
+def margin_batch(feet: _F, stance: _B, com: _F, out: _F) -> None:
     """:func:`margin` of each of ``K`` poses: feet (K, n, 2+), stance (K, n), com (K, 2)."""
     for k in range(feet.shape[0]):
         out[k] = margin(feet[k], stance[k], com[k, 0], com[k, 1])
 
 
 @njit(**JIT)
-def landed_feet(pose, feet, stance, target_body, out):
+def landed_feet(pose: _F, feet: _F, stance: _B, target_body: _F, out: _F) -> None:
     """World feet once every swing has landed: swing targets are carried by the body."""
     r = rotation_rows(pose[3], pose[4], pose[5])
     for leg in range(feet.shape[0]):
@@ -111,7 +116,8 @@ def landed_feet(pose, feet, stance, target_body, out):
 
 
 @njit(**JIT)
-def due_margins(landed, stance, due, active, cx, cy, out):
+def due_margins(landed: _F, stance: _B, due: _B, active: _B, cx: float, cy: float,
+                out: _F) -> None:
     """For each due stance leg, the margin left if it lifts once the swings land.
 
     Only ``active`` legs (not disabled) ever support the body; other legs get inf.
@@ -127,7 +133,8 @@ def due_margins(landed, stance, due, active, cx, cy, out):
 
 
 @njit(**JIT)
-def nearest_inside(points, px, py, need):
+def nearest_inside(points: _F, px: float, py: float,
+                   need: float) -> tuple[float, float, bool]:
     """Nearest point to ``(px, py)`` at least ``need`` inside the hull of ``points`` (K, 2).
 
     Searched over the triangles of the points (each lies inside the hull, so a
@@ -157,7 +164,8 @@ def nearest_inside(points, px, py, need):
 
 
 @njit(**JIT)
-def nearest_in_triangle(corners, px, py, need):
+def nearest_in_triangle(corners: _F, px: float, py: float,
+                        need: float) -> tuple[float, float, float]:
     """Nearest point to ``(px, py)`` at least ``need`` inside the triangle ``corners`` (3, 2).
 
     Returns ``(x, y, inradius)``; where ``need`` is not below the inradius,

@@ -13,6 +13,7 @@ from __future__ import annotations
 
 import numpy as np
 from numba import njit
+from numpy.typing import NDArray
 
 from .._core._boundary import solve_foot
 from .._core._config import JIT
@@ -24,8 +25,13 @@ from .walk import Walk
 __all__: list[str] = []
 
 
+# Array types of the kernels' arguments (Numba compiles them for these dtypes).
+_F = NDArray[np.float64]
+_B = NDArray[np.bool_]
+
+
 @njit(inline="always", **JIT)
-def profile(u, rise):
+def profile(u: float, rise: float) -> tuple[float, float]:
     """Horizontal progress (0..1) and height fraction (0..1) at swing phase ``u``."""
     s = min(max((u - rise) / (1.0 - 2.0 * rise), 0.0), 1.0)
     progress = s * s * s * (10.0 + s * (6.0 * s - 15.0))
@@ -34,7 +40,8 @@ def profile(u, rise):
 
 
 @njit(**JIT)
-def solve_within(p, leg, bx, by, bz, prev, max_step, out_angles):
+def solve_within(p: _F, leg: int, bx: float, by: float, bz: float, prev: _F, max_step: float,
+                 out_angles: _F) -> bool:
     """IK of one body-frame foot, checked against the limits and ``max_step``.
 
     True (and the angles written) if the foot is inside the joint limits and no
@@ -53,7 +60,8 @@ def solve_within(p, leg, bx, by, bz, prev, max_step, out_angles):
 
 
 @njit(**JIT)
-def swing_point(u0, u1, x, y, z, tx, ty, tz, z0, lift, rise):
+def swing_point(u0: float, u1: float, x: float, y: float, z: float, tx: float, ty: float,
+                tz: float, z0: float, lift: float, rise: float) -> tuple[float, float, float]:
     """Body-frame foot position at phase ``u1`` from ``(x, y, z)`` at phase ``u0``.
 
     The horizontal position covers the fraction of the remaining distance to
@@ -77,8 +85,10 @@ def swing_point(u0, u1, x, y, z, tx, ty, tz, z0, lift, rise):
 
 
 @njit(**JIT)
-def swing_advance(p, leg, u0, high, x, y, z, tx, ty, tz, z0, lift, direct, prev, max_step,
-                  max_drop, rise, bisections, angles):
+def swing_advance(p: _F, leg: int, u0: float, high: float, x: float, y: float, z: float,
+                  tx: float, ty: float, tz: float, z0: float, lift: float, direct: bool,
+                  prev: _F, max_step: float, max_drop: float, rise: float, bisections: int,
+                  angles: _F) -> tuple[float, float, float, float]:
     """Largest phase step in ``[0, high]`` the servos allow, and the foot there.
 
     Along the swing path, or (``direct``) straight at the target; in the
@@ -108,8 +118,10 @@ def swing_advance(p, leg, u0, high, x, y, z, tx, ty, tz, z0, lift, direct, prev,
 
 
 @njit(**JIT)
-def swing_kernel(p, pose, feet, swing_body, contact, phase, target_body, start_z, lift,
-                 du_max, prev, max_step, max_drop, active, rise, bisections, angles):
+def swing_kernel(p: _F, pose: _F, feet: _F, swing_body: _F, contact: _B, phase: _F,
+                 target_body: _F, start_z: _F, lift: _F, du_max: float, prev: _F,
+                 max_step: float, max_drop: float, active: _B, rise: float, bisections: int,
+                 angles: _F) -> None:
     """Advance every swing foot as far along its path as the servos allow.
 
     Swing feet move in the body frame; their world positions are then put at
@@ -165,7 +177,8 @@ def swing_kernel(p, pose, feet, swing_body, contact, phase, target_body, start_z
 
 
 @njit(**JIT)
-def swing_time(p, leg, foot, target, lift, servo_speed, min_time, samples, rise):
+def swing_time(p: _F, leg: int, foot: _F, target: _F, lift: float, servo_speed: float,
+               min_time: float, samples: int, rise: float) -> float:
     """Time-optimal duration of a body-frame swing from ``foot`` to ``target``.
 
     -1 if its path leaves the workspace.
@@ -193,7 +206,8 @@ def swing_time(p, leg, foot, target, lift, servo_speed, min_time, samples, rise)
 
 
 @njit(**JIT)
-def swing_times(p, leg, start, targets, lift, servo_speed, min_time, samples, rise, out):
+def swing_times(p: _F, leg: int, start: _F, targets: _F, lift: float, servo_speed: float,
+                min_time: float, samples: int, rise: float, out: _F) -> None:
     """:func:`swing_time` from ``start`` to each of ``targets`` (K, 3)."""
     for k in range(targets.shape[0]):
         out[k] = swing_time(p, leg, start, targets[k], lift, servo_speed, min_time, samples,
@@ -201,7 +215,7 @@ def swing_times(p, leg, start, targets, lift, servo_speed, min_time, samples, ri
 
 
 @njit(**JIT)
-def solve_one(x, y, z, p, leg):
+def solve_one(x: float, y: float, z: float, p: _F, leg: int) -> tuple[float, float, float, bool]:
     """``theta, phi, alpha, ok`` of one body-frame foot, callable from Python."""
     return solve_foot(x, y, z, p, leg)
 
