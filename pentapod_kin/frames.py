@@ -17,6 +17,7 @@ from __future__ import annotations
 from typing import Any
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from ._core._frames import rotation_rows, rotations_kernel
 
@@ -32,7 +33,7 @@ def _poses(body: Any) -> np.ndarray:
     return b
 
 
-def rotation(body: Any) -> np.ndarray:
+def rotation(body: ArrayLike) -> np.ndarray:
     """Rotation matrices ``Rz(yaw) @ Ry(pitch) @ Rx(roll)`` of body poses.
 
     Parameters
@@ -73,7 +74,7 @@ def _points(points: Any) -> np.ndarray:
     return p
 
 
-def body_to_world(body: Any, points: Any) -> np.ndarray:
+def body_to_world(body: ArrayLike, points: ArrayLike) -> np.ndarray:
     """World coordinates of body-frame points: ``p + R @ b``.
 
     Parameters
@@ -101,7 +102,7 @@ def body_to_world(body: Any, points: Any) -> np.ndarray:
     return b[..., None, :3] + np.einsum("...ij,...kj->...ki", r, p)
 
 
-def world_to_body(body: Any, points: Any) -> np.ndarray:
+def world_to_body(body: ArrayLike, points: ArrayLike) -> np.ndarray:
     """Body-frame coordinates of world points: ``R.T @ (w - p)``.
 
     Parameters

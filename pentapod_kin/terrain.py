@@ -9,10 +9,11 @@ function of the same form works anywhere a terrain is taken.
 from __future__ import annotations
 
 import math
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 from typing import Any
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from ._scalars import real
 
@@ -117,7 +118,7 @@ def incline(grade: float, direction: float = 0.0, height: float = 0.0) -> Terrai
                     real(height, "height"))
 
 
-def heightfield(heights: Any, cell: float, origin: Any = (0.0, 0.0)) -> Terrain:
+def heightfield(heights: ArrayLike, cell: float, origin: Sequence[float] = (0.0, 0.0)) -> Terrain:
     """Build ground of flat-topped square cells on a grid (blocks, steps, rough ground).
 
     Parameters

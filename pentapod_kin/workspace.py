@@ -12,9 +12,8 @@ height; the distance is to the first point where it would leave.
 
 from __future__ import annotations
 
-from typing import Any
-
 import numpy as np
+from numpy.typing import ArrayLike
 
 from ._arrays import as_leg_batch, check_robot
 from ._core._boundary import boundary_distance_kernel
@@ -30,7 +29,7 @@ SCAN_STEP = 0.002
 TOLERANCE = 1e-8
 
 
-def boundary_distance(robot: Robot, feet: Any, directions: Any) -> np.ndarray:
+def boundary_distance(robot: Robot, feet: ArrayLike, directions: ArrayLike) -> np.ndarray:
     """How far each foot can move along its direction before leaving the workspace.
 
     Parameters

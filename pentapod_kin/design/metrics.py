@@ -11,6 +11,7 @@ import math
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from .._arrays import check_robot
 from .._scalars import positive, real
@@ -172,7 +173,7 @@ def _unit(headings: np.ndarray) -> np.ndarray:
     return np.stack([np.cos(headings), np.sin(headings)], axis=-1)
 
 
-def stride_per_heading(robot: Robot, headings: Any) -> np.ndarray:
+def stride_per_heading(robot: Robot, headings: ArrayLike) -> np.ndarray:
     """Longest straight stance stroke through the neutral feet, per heading.
 
     Parameters

@@ -10,6 +10,7 @@ from __future__ import annotations
 from typing import Any
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from .._arrays import as_leg_batch, check_out, check_robot, flat_views
 from .._core._jacobian import jacobian_kernel
@@ -24,7 +25,8 @@ __all__ = ["joint_torques", "leg_jacobian", "stance_torques", "support_forces"]
 _SINGULAR = 1e-10
 
 
-def leg_jacobian(robot: Robot, angles: Any, out: np.ndarray | None = None) -> np.ndarray:
+def leg_jacobian(robot: Robot, angles: ArrayLike,
+                 out: np.ndarray | None = None) -> np.ndarray:
     """Analytic Jacobian of each foot's body-frame position by its joint angles.
 
     Parameters
@@ -76,7 +78,7 @@ def _stance_mask(contact: Any, shape: tuple[int, ...]) -> np.ndarray:
         raise ValueError(f"contact must broadcast to shape {shape}, got shape {c.shape}") from None
 
 
-def support_forces(robot: Robot, feet: Any, contact: Any) -> np.ndarray:
+def support_forces(robot: Robot, feet: ArrayLike, contact: ArrayLike) -> np.ndarray:
     """Vertical ground reactions that carry the robot's weight on its stance feet.
 
     Parameters
@@ -146,7 +148,7 @@ def support_forces(robot: Robot, feet: Any, contact: Any) -> np.ndarray:
     return forces
 
 
-def joint_torques(robot: Robot, angles: Any, forces: Any) -> np.ndarray:
+def joint_torques(robot: Robot, angles: ArrayLike, forces: ArrayLike) -> np.ndarray:
     """Compute the joint torques that hold the given foot forces: ``tau = J^T F``.
 
     Parameters
@@ -179,7 +181,7 @@ def joint_torques(robot: Robot, angles: Any, forces: Any) -> np.ndarray:
                          f"of shape {jac.shape[:-1]}") from None
 
 
-def stance_torques(robot: Robot, angles: Any, contact: Any) -> np.ndarray:
+def stance_torques(robot: Robot, angles: ArrayLike, contact: ArrayLike) -> np.ndarray:
     """Joint torques of carrying the robot's weight in a pose.
 
     The weight is shared by :func:`support_forces` over the stance feet, then

@@ -14,6 +14,7 @@ from collections.abc import Mapping, Sequence
 from typing import Any, TextIO
 
 import numpy as np
+from numpy.typing import ArrayLike
 from tqdm import tqdm
 
 from .._arrays import check_robot
@@ -184,7 +185,7 @@ def sweep(
     return np.concatenate(parts)
 
 
-def pareto_front(speed: Any, torque: Any) -> np.ndarray:
+def pareto_front(speed: ArrayLike, torque: ArrayLike) -> np.ndarray:
     """Designs no other design beats on both speed (higher) and torque (lower).
 
     Parameters

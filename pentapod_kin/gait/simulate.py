@@ -5,6 +5,7 @@ from __future__ import annotations
 from typing import Any
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from ..robot import Robot
 from .planner import Planner
@@ -26,7 +27,7 @@ def _as_commands(commands: Any) -> np.ndarray:
     return c
 
 
-def simulate(robot: Robot, commands: Any, dt: float = 0.01, received: Any = None,
+def simulate(robot: Robot, commands: ArrayLike, dt: float = 0.01, received: ArrayLike | None = None,
              **options: Any) -> Trajectory:
     """Run a :class:`Planner` from the standing pose over one command per tick.
 

@@ -12,6 +12,7 @@ import math
 from typing import Any
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from .._arrays import check_robot
 from .._scalars import positive
@@ -241,7 +242,7 @@ def _ready_stance(robot: Robot) -> np.ndarray:
     return ready
 
 
-def stand_up(robot: Robot, angles: Any, dt: float = 0.01) -> Trajectory:
+def stand_up(robot: Robot, angles: ArrayLike, dt: float = 0.01) -> Trajectory:
     """Stand up from the body resting on flat ground to the planner's standing pose.
 
     The body starts at the world origin with ``z = 0`` (resting on the ground
@@ -303,7 +304,7 @@ def stand_up(robot: Robot, angles: Any, dt: float = 0.01) -> Trajectory:
     return record.trajectory()
 
 
-def sit_down(robot: Robot, angles: Any = None, dt: float = 0.01) -> Trajectory:
+def sit_down(robot: Robot, angles: ArrayLike | None = None, dt: float = 0.01) -> Trajectory:
     """Sit down from the planner's standing pose: :func:`stand_up` played backwards.
 
     Parameters

@@ -6,6 +6,7 @@ import math
 from typing import Any
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from ._checks import finite, real_array
 
@@ -33,7 +34,7 @@ def _endpoints(at_0_us: Any, at_180_us: Any) -> tuple[np.ndarray, np.ndarray]:
 
 
 def pulse_us_from_servo_angle(
-    angle: Any, at_0_us: Any = 1000.0, at_180_us: Any = 2000.0
+    angle: ArrayLike, at_0_us: ArrayLike = 1000.0, at_180_us: ArrayLike = 2000.0
 ) -> np.ndarray:
     """Pulse width that sets a servo to an angle (the report's 1 ms = 0, 2 ms = 180 deg).
 
@@ -71,7 +72,7 @@ def pulse_us_from_servo_angle(
 
 
 def servo_angle_from_pulse_us(
-    pulse_us: Any, at_0_us: Any = 1000.0, at_180_us: Any = 2000.0
+    pulse_us: ArrayLike, at_0_us: ArrayLike = 1000.0, at_180_us: ArrayLike = 2000.0
 ) -> np.ndarray:
     """Servo angle a pulse width sets: the inverse of :func:`pulse_us_from_servo_angle`.
 

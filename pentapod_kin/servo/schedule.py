@@ -6,6 +6,7 @@ from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from .._scalars import integer, non_negative, positive, real
 from ._checks import finite, readonly, real_array
@@ -130,7 +131,7 @@ class Schedule:
         counts = np.bincount(self.event_of_channel, minlength=self.n_events)
         return tuple(tuple(g.tolist()) for g in np.split(order, np.cumsum(counts)[:-1]))
 
-    def waveform(self, t_us: Any) -> np.ndarray:
+    def waveform(self, t_us: ArrayLike) -> np.ndarray:
         """Level of every channel at given times; the frame repeats every ``frame_us``.
 
         Parameters
@@ -248,7 +249,7 @@ def _events(
 
 
 def two_timer_schedule(
-    pulses_us: Any,
+    pulses_us: ArrayLike,
     frame_us: float = 20000.0,
     tick_us: float = 0.5,
     min_gap_us: float = 0.0,

@@ -7,7 +7,7 @@ from collections.abc import Mapping
 from typing import Any
 
 import numpy as np
-from numpy.typing import NDArray
+from numpy.typing import ArrayLike, NDArray
 
 from .._arrays import as_leg_batch, check_robot
 from ..robot import JOINT_NAMES, Robot
@@ -250,7 +250,7 @@ class ServoMap:
         """Number of servo channels, ``3 * robot.n_legs``."""
         return self.channels.size
 
-    def check(self, angles: Any) -> np.ndarray:
+    def check(self, angles: ArrayLike) -> np.ndarray:
         """Which joint angles are inside their limits (inclusive), without raising.
 
         Parameters
@@ -290,7 +290,7 @@ class ServoMap:
             f"[{lo:.6g}, {hi:.6g}] rad ([{math.degrees(lo):.2f}, {math.degrees(hi):.2f}] deg)"
         )
 
-    def pulses_us(self, angles: Any) -> np.ndarray:
+    def pulses_us(self, angles: ArrayLike) -> np.ndarray:
         """Pulse width of each joint's servo.
 
         Parameters
@@ -319,7 +319,7 @@ class ServoMap:
         np.maximum(p, self._pulse_lo, out=p)
         return np.minimum(p, self._pulse_hi, out=p)
 
-    def channel_pulses_us(self, angles: Any) -> np.ndarray:
+    def channel_pulses_us(self, angles: ArrayLike) -> np.ndarray:
         """Pulse widths in channel order, what :func:`two_timer_schedule` takes.
 
         Parameters
@@ -351,7 +351,7 @@ class ServoMap:
         """Pulse change per radian of joint angle of each servo, ``(n_legs, 3)``, > 0."""
         return np.abs(self._gain)
 
-    def angles_from_pulses_us(self, pulses_us: Any) -> np.ndarray:
+    def angles_from_pulses_us(self, pulses_us: ArrayLike) -> np.ndarray:
         """Joint angles that the servos' pulse widths set: the inverse of :meth:`pulses_us`.
 
         Parameters

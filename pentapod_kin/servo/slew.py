@@ -3,9 +3,9 @@
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import Any
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from .._scalars import positive
 from ._checks import finite, readonly, real_array
@@ -21,7 +21,7 @@ def _broadcasts_to(shape: tuple[int, ...], target: tuple[int, ...]) -> bool:
         return False
 
 
-def slew_limit(previous: Any, target: Any, max_step: Any) -> np.ndarray:
+def slew_limit(previous: ArrayLike, target: ArrayLike, max_step: ArrayLike) -> np.ndarray:
     """Move toward ``target`` by at most ``max_step`` per update, elementwise.
 
     Section 3.4 of the report: small, frequent setpoint changes instead of
