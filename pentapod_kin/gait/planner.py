@@ -21,9 +21,11 @@ Per tick (:meth:`Planner.step`), data flows one way:
 from __future__ import annotations
 
 import math
+from collections.abc import Iterable
 from typing import Any
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from .._arrays import check_robot
 from .._scalars import positive
@@ -163,8 +165,9 @@ command_timeout, touchdown_speed : optional
                  foothold_margin: float | None = None, lookahead: float | None = None,
                  min_swing_time: float | None = None, attitude: str | None = None,
                  command_timeout: float | None = None, touchdown_speed: float | None = None,
-                 terrain: Terrain | None = None, disabled_legs: Any = (),
-                 start_pose: Any = None, start_feet: Any = None) -> None:
+                 terrain: Terrain | None = None, disabled_legs: Iterable[int] = (),
+                 start_pose: ArrayLike | None = None,
+                 start_feet: ArrayLike | None = None) -> None:
         robot = check_robot(robot)
         self._robot = robot
         self._dt = positive(dt, "dt")
@@ -292,7 +295,7 @@ command_timeout, touchdown_speed : optional
 
     # ---------------------------------------------------------------- streaming
 
-    def step(self, command: Any, contacts: Any = None) -> GaitState:
+    def step(self, command: ArrayLike | None, contacts: ArrayLike | None = None) -> GaitState:
         """Advance one tick of ``dt`` under ``command``.
 
         Parameters
