@@ -158,16 +158,22 @@ def compile_native(robot: Robot | None = None, compiler: str | None = None,
     lib = os.path.join(build, "native_ik" + (".dll" if sys.platform == "win32" else ".so"))
     with open(src, "w", encoding="utf-8") as fh:
         fh.write(resources.files(__package__).joinpath(_SOURCE).read_text(encoding="utf-8"))
-    cmd = [compiler, "-shared", "-fPIC", *flags, src, "-o", lib, "-lm"]
-    try:
-        done = subprocess.run(cmd, capture_output=True, text=True, check=False)
-    except OSError as exc:
-        _reason = f"could not run {compiler}: {exc}"
-        return None
-    if done.returncode != 0:
-        first = (done.stderr.strip().splitlines() or ["no message"])[0]
-        _reason = f"{' '.join(cmd[:1] + list(flags))} failed: {first}"
-        return None
+    obj = os.path.join(build, "native_ik.o")
+    # Compiled and linked in two steps: linking with -ffast-math would add crtfastmath, whose
+    # constructor turns on flush-to-zero for the whole process when the library is loaded
+    # (subnormals become 0 in NumPy and everywhere else); the loop's code is the same.
+    steps = ([compiler, "-c", "-fPIC", *flags, src, "-o", obj],
+             [compiler, "-shared", obj, "-o", lib, "-lm"])
+    for cmd in steps:
+        try:
+            done = subprocess.run(cmd, capture_output=True, text=True, check=False)
+        except OSError as exc:
+            _reason = f"could not run {compiler}: {exc}"
+            return None
+        if done.returncode != 0:
+            first = (done.stderr.strip().splitlines() or ["no message"])[0]
+            _reason = f"{' '.join(cmd[:2] + list(flags))} failed: {first}"
+            return None
     try:
         loaded = ctypes.CDLL(lib)
     except OSError as exc:

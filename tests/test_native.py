@@ -29,6 +29,12 @@ def test_the_c_loop_gives_the_angles_of_inverse(c_loop):
     np.testing.assert_allclose(got[ok], angles[ok], rtol=0, atol=1e-9)
 
 
+def test_loading_it_keeps_subnormal_floats(c_loop):
+    # a library linked with -ffast-math would switch on flush-to-zero for the whole process
+    tiny = np.float64(2.2250738585072014e-308)  # the smallest normal float64
+    assert tiny / 2 > 0 and float(tiny) / 4 > 0
+
+
 def test_compare_prints_all_three_rows(c_loop):
     out = io.StringIO()
     result = native.compare(ROBOT, poses=200, round_s=0.001, file=out)
