@@ -3,6 +3,8 @@
 Build from the repository root: ``python -m sphinx -W -b html docs docs/_build/html``.
 """
 
+import importlib
+import inspect
 import os
 import pathlib
 import sys
@@ -36,6 +38,34 @@ myst_heading_anchors = 3
 suppress_warnings = ["myst.header"]
 
 autosummary_generate = True
+
+#: The modules api.rst documents (keep in step with it).
+DOCUMENTED = ["pentapod_kin.gait", "pentapod_kin.servo", "pentapod_kin.design",
+              "pentapod_kin.terrain", "pentapod_kin.workspace", "pentapod_kin.frames",
+              "pentapod_kin.remote", "pentapod_kin.models", "pentapod_kin.firmware",
+              "pentapod_kin.teleop", "pentapod_kin.plotting", "pentapod_kin.baselines",
+              "pentapod_kin.native", "pentapod_kin.benchmark"]
+
+
+def _reexports() -> list[str]:
+    """Classes a documented module re-exports from another documented one (remote.Posture).
+
+    Their pages are written without an index entry (``:no-index:``), so the class is
+    registered once, under the module it comes from.
+    """
+    out = []
+    for name in DOCUMENTED:
+        module = importlib.import_module(name)
+        for attr in getattr(module, "__all__", []):
+            obj = getattr(module, attr)
+            if not inspect.isclass(obj) or obj.__module__.startswith(name):
+                continue
+            if any(obj.__module__.startswith(home + ".") for home in DOCUMENTED if home != name):
+                out.append(f"{name}.{attr}")
+    return out
+
+
+autosummary_context = {"reexports": _reexports()}
 autosummary_ignore_module_all = False
 autodoc_default_options = {"members": False}
 autodoc_typehints = "none"  # numpydoc's parameter lists carry the types
@@ -53,7 +83,8 @@ sphinx_gallery_conf = {
     "examples_dirs": str(ROOT / "examples"),
     "gallery_dirs": "auto_examples",
     "filename_pattern": FAST_EXAMPLES,
-    "ignore_pattern": r"speed_table\.py$",
+    # speed_table prints a table (minutes of walks); render_model needs MuJoCo (the reference extra)
+    "ignore_pattern": r"(speed_table|render_model)\.py$",
     "download_all_examples": False,
     "remove_config_comments": True,
     "matplotlib_animations": False,

@@ -66,7 +66,7 @@ def test_lengths_scale_with_the_leg():
 @pytest.mark.parametrize(("changes", "message"), [
     ({"lift_height": True}, "lift_height must be a real number, not a bool"),
     ({"min_margin": -0.001}, "min_margin must be a non-negative finite number, got -0.001"),
-    ({"lookahead": math.nan}, "lookahead must be a finite number, got nan"),
+    ({"lookahead": math.nan}, "lookahead must be a non-negative finite number, got nan"),
     ({"rise_fraction": 0.5}, r"rise_fraction must be a finite number in \(0, 0.5\)"),
     ({"chord_count": 8}, "chord_count must be odd"),
     ({"swing_samples": 3.0}, "swing_samples must be an integer, got 3.0"),
@@ -236,7 +236,9 @@ def test_swing_point_matches_reference(u0, du, seed):
     u1 = u0 + du * (1.0 - u0)
     got = swing_point(u0, u1, x, y, z, tx, ty, tz, z0, lift, rise)
     want = reference.swing_point(u0, u1, (x, y, z), (tx, ty, tz), z0, lift, rise)
-    np.testing.assert_allclose(got, want, rtol=0, atol=1e-14)
+    # the kernel's Horner form and the reference's powers round differently, and the
+    # remaining-distance fraction divides by (1 - progress): 1e-10 m (0.1 nm) slack
+    np.testing.assert_allclose(got, want, rtol=0, atol=1e-10)
 
 
 @pytest.mark.parametrize("seed", range(4))

@@ -28,16 +28,16 @@ import numpy as np
 from numpy.typing import ArrayLike
 
 from .._arrays import check_robot
-from .._scalars import positive
+from .._scalars import leg_indices, positive
 from ..frames import pose_rotation
-from ..robot import Robot, _leg_indices
+from ..robot import Robot
 from ..terrain import Terrain
 from .body_motion import body_kernel
 from .crawl import Crawl
 from .footholds import Footholds
 from .ground import Ground
 from .params import GaitParams, ResolvedGaitParams
-from .stability import landed_feet, margin
+from .stability import margin
 from .state import GaitState
 from .stepping import FreeGait, Stepping
 from .swing import (
@@ -171,7 +171,7 @@ command_timeout, touchdown_speed : optional
         robot = check_robot(robot)
         self._robot = robot
         self._dt = positive(dt, "dt")
-        self._disabled = _leg_indices(disabled_legs, robot.n_legs)
+        self._disabled = leg_indices(disabled_legs, robot.n_legs)
         options = dict(min_margin=min_margin, lift_height=lift_height,
                        foothold_margin=foothold_margin, lookahead=lookahead,
                        min_swing_time=min_swing_time, attitude=attitude,
@@ -214,7 +214,7 @@ command_timeout, touchdown_speed : optional
                 # points, the body at its standing pose over them
                 for _ in range(2):
                     w.feet = ground.world(w.pose, w.neutral)
-                    w.pose[2:5] = self._stance_pose()
+                    w.pose[2:5] = self._stance()
                 w.feet = ground.world(w.pose, w.neutral)
             return not ground.flat
         w.pose = _as_pose(start_pose, "start_pose")
@@ -226,16 +226,13 @@ command_timeout, touchdown_speed : optional
                 raise ValueError(f"start_feet must be finite of shape ({self._robot.n_legs}, "
                                  f"3), got {start_feet!r:.80}")
             w.feet = feet
-        error = self._stance_pose() - w.pose[2:5]
+        error = self._stance() - w.pose[2:5]
         return not ground.flat or bool(np.abs(error).max() > _SETTLED)
 
     def _stand_on_working_legs(self) -> None:
         """Solve the start pose; disabled legs tucked up and carried by the body."""
         w, robot = self._walk, self._robot
-        feet_body = w.feet_body()
-        if isinstance(self._stepping, Crawl):
-            tucked = self._stepping.tucked_feet(w.neutral)
-            feet_body[~w.active] = tucked[~w.active]
+        feet_body = self._stepping.tucked_feet(w.neutral, w.feet_body())
         w.contact &= w.active
         w.feet[~w.active] = w.pose[:3] + feet_body[~w.active] @ pose_rotation(w.pose).T
         w.angles = np.empty_like(feet_body)
@@ -364,7 +361,7 @@ command_timeout, touchdown_speed : optional
             sense_touchdown(w, sensed, rise)
         if not np.array_equal(command, w.command):
             w.command = command
-            self._replan_swings()
+            self._footholds.replan(w, self._stepping.chord_rule)
         self._stepping.plan_lifts(w, command)
         twist = self._stepping.twist(w, command)
         # on uneven ground, or feeling for it, or from an unsettled start,
@@ -398,29 +395,16 @@ command_timeout, touchdown_speed : optional
         w.margin = float(margin(w.feet, w.contact, w.pose[0], w.pose[1]))
         self.t += self._dt
 
-    def _stance_pose(self) -> np.ndarray:
+    def _stance(self) -> np.ndarray:
         """Body ``z, roll, pitch`` standing over the working feet once the swings land."""
-        w = self._walk
-        landed = np.empty_like(w.feet)
-        landed_feet(w.pose, w.feet, w.contact, w.target_body, landed)
-        return self._ground.plane_pose(landed[w.active], w.pose, self._robot.stand_height,
-                                       self._params.attitude)
+        return self._ground.stance_pose(self._walk, self._robot.stand_height,
+                                        self._params.attitude)
 
     def _settle_body(self) -> None:
         """Ask this tick's change of body height and attitude, at the settling speeds."""
         w, p = self._walk, self._params
-        error = self._stance_pose() - w.pose[2:5]
+        error = self._stance() - w.pose[2:5]
         limit = np.array([p.settle_speed, p.tilt_speed, p.tilt_speed]) * self._dt
         w.settle[:] = np.clip(error, -limit, limit)
         if self._ground.flat and np.abs(error).max() <= _SETTLED:
             self._settling = False
-
-    def _replan_swings(self) -> None:
-        """Choose new footholds for the swings not yet far along, for a new command."""
-        w, footholds = self._walk, self._footholds
-        for leg in np.flatnonzero(~w.contact & w.active & (w.phase < 0.5)).tolist():
-            target = footholds.choose(w, leg, w.command, self._stepping.chord_rule)
-            lift = footholds.clear_lift(w, leg, target)
-            if footholds.swing_time(w, leg, target, lift) >= 0:
-                w.target_body[leg] = target
-                w.swing_lift[leg] = lift
