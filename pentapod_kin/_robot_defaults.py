@@ -12,6 +12,7 @@ import math
 from typing import Any
 
 import numpy as np
+from numpy.typing import NDArray
 
 from ._scalars import leg_indices
 
@@ -99,7 +100,9 @@ def default_joint_limits(mount_angles: np.ndarray, disabled_legs: Any = ()) -> n
     return limits
 
 
-def _planar_reachable(reach, drop, coxa, femur, tibia, phi_limits, alpha_limits):
+def _planar_reachable(reach: Any, drop: Any, coxa: float, femur: float, tibia: float,
+                      phi_limits: NDArray[np.float64],
+                      alpha_limits: NDArray[np.float64]) -> NDArray[np.bool_]:
     """Mask of feet inside the phi/alpha limits, in the leg's vertical plane.
 
     ``reach`` is the foot's horizontal distance from the hip, ``drop`` its depth
@@ -121,7 +124,8 @@ def _planar_reachable(reach, drop, coxa, femur, tibia, phi_limits, alpha_limits)
     )
 
 
-def default_stance(coxa, femur, tibia, joint_limits):
+def default_stance(coxa: float, femur: float, tibia: float,
+                   joint_limits: NDArray[np.float64]) -> tuple[float, NDArray[np.float64]]:
     """Standing height and neutral reach that give each foot the largest room.
 
     For each candidate height (5 mm grid) the radial interval of reach that is
@@ -164,7 +168,8 @@ def default_stance(coxa, femur, tibia, joint_limits):
     return round(best[1], 6), np.round(best[2], 6)
 
 
-def neutral_reach_at(height, coxa, femur, tibia, limits):
+def neutral_reach_at(height: float, coxa: float, femur: float, tibia: float,
+                     limits: NDArray[np.float64]) -> NDArray[np.float64]:
     """Neutral reach of each leg at ``height``: the middle of its reachable interval."""
     reach = np.arange(0.0, coxa + femur + tibia + 1e-3, 1e-3)
     ok = _planar_reachable(reach, height, coxa, femur, tibia, limits[:, 1], limits[:, 2])

@@ -3,7 +3,8 @@
 Every figure is measured in the same run as its baselines
 (:mod:`pentapod_kin.baselines`: the same equations vectorised with NumPy, and a
 plain-Python per-leg loop), so the ratios hold on a noisy shared machine better
-than the absolute times. Each timing is the best of several rounds, each round
+than the absolute times; :mod:`pentapod_kin.native` adds a C loop of the same
+equations where a C compiler is present. Each timing is the best of several rounds, each round
 long enough to average out the timer. ``bench/`` holds the pytest-benchmark
 suites that guard the same figures.
 """
@@ -14,7 +15,8 @@ import sys
 import time
 from collections.abc import Callable
 from dataclasses import dataclass
-from typing import TextIO
+from functools import partial
+from typing import Any, TextIO
 
 import numpy as np
 
@@ -76,7 +78,7 @@ def benchmark_angles(robot: Robot, poses: int, seed: int = 0) -> np.ndarray:
     """Joint angles of the benchmarks, shape ``(poses, n_legs, 3)``.
 
     Drawn uniformly in the inner 90% of every joint range, as
-    ``shared/tools/native_baseline.py`` does; their feet are mostly reachable,
+    :mod:`pentapod_kin.native` does; their feet are mostly reachable,
     some not (so the ``ok`` mask matters).
     """
     lim = robot.joint_limits
@@ -93,20 +95,20 @@ def kinematics_timings(robot: Robot, sizes: tuple[int, ...], python_max: int,
     for poses in sizes:
         feet = forward(robot, benchmark_angles(robot, poses))
         angles = np.nan_to_num(inverse(robot, feet)[0])
-        calls = {
-            "inverse": (lambda f=feet: inverse(robot, f), numpy_k.inverse, python_k.inverse, feet),
-            "forward": (lambda a=angles: forward(robot, a), numpy_k.forward, python_k.forward,
+        calls: dict[str, tuple[Callable[[], object], Callable[[Any], object],
+                                Callable[[Any], object], np.ndarray]] = {
+            "inverse": (partial(inverse, robot, feet), numpy_k.inverse, python_k.inverse, feet),
+            "forward": (partial(forward, robot, angles), numpy_k.forward, python_k.forward,
                         angles),
-            "in_workspace": (lambda f=feet: in_workspace(robot, f), numpy_k.in_workspace,
+            "in_workspace": (partial(in_workspace, robot, feet), numpy_k.in_workspace,
                              python_k.in_workspace, feet),
         }
         for op, (ours, numpy_fn, python_fn, data) in calls.items():
             out.append(Timing(op, poses, "pentapod_kin", best_time(ours, round_s)))
-            out.append(Timing(op, poses, "numpy", best_time(lambda d=data, f=numpy_fn: f(d),
-                                                            round_s)))
+            out.append(Timing(op, poses, "numpy", best_time(partial(numpy_fn, data), round_s)))
             if poses <= python_max:
                 out.append(Timing(op, poses, "python", best_time(
-                    lambda d=data, f=python_fn: f(d), round_s, rounds=3)))
+                    partial(python_fn, data), round_s, rounds=3)))
     return out
 
 
@@ -174,6 +176,14 @@ def report(robot: Robot | None = None, quick: bool = False, file: TextIO = sys.s
                           else f"{b.seconds / t.seconds:.1f}x")
         print(f"| {t.op} | {t.poses:,} | {t.impl} | {t.poses_per_second:,.0f} | "
               f"{t.ns_per_pose:,.0f} | {ratios[0]} | {ratios[1]} |", file=file)
+    print("\nsingle pose: one (n_legs, 3) pose per call, as a control loop makes; "
+          "'pentapod_kin' allocates its outputs each call, 'pentapod_kin out=' writes into "
+          "arrays allocated once (inverse(robot, feet, out=(angles, ok))), 'python' is the "
+          "plain-Python per-leg loop.", file=file)
+    from .native import compare
+
+    print(f"\nagainst a C loop of the same equations ({sizes[-1]:,} poses):", file=file)
+    compare(robot, poses=sizes[-1], round_s=round_s, file=file)
     cycle = control_cycle_time(robot, round_s)
     print(f"\ncontrol cycle (planner step + servo pulses + two-timer schedule): "
           f"{cycle * 1e6:.1f} us; servo update-rate ceiling {1 / cycle:,.0f} Hz, "

@@ -19,10 +19,11 @@ from __future__ import annotations
 
 import json
 import math
-from collections.abc import Mapping
+from collections.abc import Callable, Iterable, Mapping
 from typing import Any
 
 import numpy as np
+from numpy.typing import NDArray
 
 from ._core._params import pack_params
 from ._robot_defaults import (
@@ -62,7 +63,7 @@ _FIELDS = (
 )
 
 
-def _check_fields(names) -> None:
+def _check_fields(names: Iterable[str]) -> None:
     unknown = set(names) - set(_FIELDS)
     if unknown:
         raise ValueError(f"unknown Robot field(s) {sorted(unknown)}; known: {list(_FIELDS)}")
@@ -141,6 +142,21 @@ class Robot:
     """
 
     __slots__ = (*_FIELDS, "_params")
+
+    # The fields, set once in __init__ (the instance is frozen); arrays are read-only float64.
+    n_legs: int
+    body_radius: float
+    coxa: float
+    femur: float
+    tibia: float
+    mount_angles: NDArray[np.float64]
+    hip_positions: NDArray[np.float64]
+    joint_limits: NDArray[np.float64]
+    servo_speed: float
+    mass: float
+    stand_height: float
+    neutral_feet: NDArray[np.float64]
+    _params: NDArray[np.float64]
 
     def __init__(
         self,
@@ -233,7 +249,7 @@ class Robot:
     def __delattr__(self, name: str) -> None:
         raise AttributeError(f"Robot is frozen; cannot delete {name!r}")
 
-    def __reduce__(self):
+    def __reduce__(self) -> tuple[Callable[[dict[str, Any]], Robot], tuple[dict[str, Any]]]:
         return (_robot_from_dict, (self.to_dict(),))
 
     def __eq__(self, other: object) -> bool:

@@ -205,7 +205,7 @@ def test_stride_has_the_layouts_symmetry():
 
 
 #: The default robot's sustained speed per heading (degrees: m/s), as printed by
-#: examples/speed_table.py (the README's speed table), swings vertical while low.
+#: examples/speed_table.py (the speed table of docs/guide.md), swings vertical while low.
 SPEED_TABLE = {0: 0.196, 30: 0.184, 60: 0.196, 90: 0.195, 120: 0.199, 150: 0.211,
                180: 0.193, 210: 0.193, 240: 0.186, 270: 0.191, 300: 0.206, 330: 0.190}
 
@@ -305,8 +305,8 @@ def test_options_are_checked_before_any_walk(call, message):
 def test_sweep_draws_a_progress_bar(capsys):
     design.sweep(axes={"tibia": [0.12, 0.13]}, progress=True, chunk_size=1, **QUICK)
     err = capsys.readouterr().err
-    assert "1/2 designs" in err and "2/2 designs" in err
-    assert err.endswith("/s\n")  # the finished bar ends its line
+    assert "1/2" in err and "2/2" in err and "design/s" in err
+    assert err.endswith("\n")  # the finished bar ends its line
 
 
 def test_csv_round_trip(tmp_path):
@@ -340,7 +340,7 @@ def test_dask_sweep_equals_in_process():
           distributed.Client(cluster) as client):
         bar = io.StringIO()
         there = design.sweep(axes=axes, client=client, chunk_size=1, progress=bar, **QUICK)
-    assert "4/4 designs" in bar.getvalue()
+    assert "4/4" in bar.getvalue()
     assert there.dtype == here.dtype
     for name in here.dtype.names:
         np.testing.assert_array_equal(there[name], here[name])

@@ -14,13 +14,14 @@ from collections.abc import Sequence
 
 import numpy as np
 from numba import njit
+from numpy.typing import NDArray
 
 from .._core._boundary import solve_foot
 from .._core._config import JIT
 from .._core._frames import rotation_rows, to_body
 from ..robot import Robot
 from .footholds import STILL, Footholds, liftable
-from .params import GaitParams
+from .params import ResolvedGaitParams
 from .stability import landed_feet, margin, nearest_inside
 from .stepping import Stepping
 from .swing import solve_one
@@ -70,7 +71,9 @@ def offset_grid(reach: float, step: float) -> np.ndarray:
 
 
 @njit(**JIT)
-def first_lift_pose(p, pose, feet, stance, leg, offsets, need, lift):
+def first_lift_pose(p: NDArray[np.float64], pose: NDArray[np.float64], feet: NDArray[np.float64],
+                    stance: NDArray[np.bool_], leg: int, offsets: NDArray[np.float64],
+                    need: float, lift: float) -> int:
     """Index of the first body offset from which ``leg`` can lift; -1 if none.
 
     There, the stance feet but ``leg`` keep ``need`` of margin, and every
@@ -111,7 +114,7 @@ class Crawl(Stepping):
         Control period, seconds (an escape move ends on its goal).
     """
 
-    def __init__(self, robot: Robot, params: GaitParams, footholds: Footholds,
+    def __init__(self, robot: Robot, params: ResolvedGaitParams, footholds: Footholds,
                  disabled_legs: tuple[int, ...], dt: float) -> None:
         super().__init__(robot, params, footholds)
         self.disabled_legs = disabled_legs

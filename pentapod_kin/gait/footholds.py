@@ -18,6 +18,7 @@ from collections.abc import Callable
 
 import numpy as np
 from numba import njit
+from numpy.typing import NDArray
 
 from .._core._boundary import (
     boundary_distance_kernel,
@@ -28,7 +29,7 @@ from .._core._config import JIT
 from ..frames import pose_rotation
 from ..robot import Robot
 from .ground import Ground
-from .params import GaitParams
+from .params import ResolvedGaitParams
 from .stability import landed_feet, margin, margin_batch
 from .swing import swing_time, swing_times
 from .walk import Walk
@@ -44,7 +45,8 @@ ChordRule = Callable[[np.ndarray, np.ndarray], np.ndarray]
 
 
 @njit(**JIT)
-def liftable(p, leg, points, lift, clearance):
+def liftable(p: NDArray[np.float64], leg: int, points: NDArray[np.float64], lift: float,
+             clearance: float) -> NDArray[np.bool_]:
     """Mask of body-frame ground points ``(K, 3)`` fit for a foothold.
 
     A point is fit if it is reachable there and at ``lift`` above, at least
@@ -73,7 +75,7 @@ def foot_motion(command: np.ndarray, xy: np.ndarray) -> np.ndarray:
 class Footholds:
     """Look-ahead, swing timing and foothold choice for one robot on one ground."""
 
-    def __init__(self, robot: Robot, params: GaitParams, ground: Ground) -> None:
+    def __init__(self, robot: Robot, params: ResolvedGaitParams, ground: Ground) -> None:
         self.robot, self.params, self.ground = robot, params, ground
         n = robot.n_legs
         self._offsets = np.linspace(-1.0, 1.0, params.chord_count)
@@ -252,7 +254,7 @@ class Footholds:
 
     def replan(self, walk: Walk, rule: ChordRule) -> None:
         """Choose new footholds for the swings not yet far along, for a new command."""
-        for leg in np.flatnonzero(~walk.contact & walk.active & (walk.phase < 0.5)):
+        for leg in np.flatnonzero(~walk.contact & walk.active & (walk.phase < 0.5)).tolist():
             target = self.choose(walk, leg, walk.command, rule)
             lift = self.clear_lift(walk, leg, target)
             if self.swing_time(walk, leg, target, lift) >= 0:

@@ -21,9 +21,11 @@ Per tick (:meth:`Planner.step`), data flows one way:
 from __future__ import annotations
 
 import math
+from collections.abc import Iterable
 from typing import Any
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from .._arrays import check_robot
 from .._scalars import leg_indices, positive
@@ -34,7 +36,7 @@ from .body_motion import body_kernel
 from .crawl import Crawl
 from .footholds import Footholds
 from .ground import Ground
-from .params import GaitParams
+from .params import GaitParams, ResolvedGaitParams
 from .stability import margin
 from .state import GaitState
 from .stepping import FreeGait, Stepping
@@ -87,7 +89,7 @@ def _as_pose(value: Any, name: str) -> np.ndarray:
 
 
 def _as_params(robot: Robot, params: Any, disabled: tuple[int, ...],
-               options: dict[str, Any]) -> GaitParams:
+               options: dict[str, Any]) -> ResolvedGaitParams:
     if params is None:
         params = GaitParams.crawl() if disabled else GaitParams()
     elif not isinstance(params, GaitParams):
@@ -163,8 +165,9 @@ command_timeout, touchdown_speed : optional
                  foothold_margin: float | None = None, lookahead: float | None = None,
                  min_swing_time: float | None = None, attitude: str | None = None,
                  command_timeout: float | None = None, touchdown_speed: float | None = None,
-                 terrain: Terrain | None = None, disabled_legs: Any = (),
-                 start_pose: Any = None, start_feet: Any = None) -> None:
+                 terrain: Terrain | None = None, disabled_legs: Iterable[int] = (),
+                 start_pose: ArrayLike | None = None,
+                 start_feet: ArrayLike | None = None) -> None:
         robot = check_robot(robot)
         self._robot = robot
         self._dt = positive(dt, "dt")
@@ -275,12 +278,12 @@ command_timeout, touchdown_speed : optional
     @property
     def min_margin(self) -> float:
         """``params.min_margin``, metres."""
-        return float(self._params.min_margin)  # type: ignore[arg-type]  # resolved: never None
+        return float(self._params.min_margin)
 
     @property
     def lift_height(self) -> float:
         """``params.lift_height``, metres."""
-        return float(self._params.lift_height)  # type: ignore[arg-type]  # resolved: never None
+        return float(self._params.lift_height)
 
     @property
     def command_timeout(self) -> float:
@@ -289,7 +292,7 @@ command_timeout, touchdown_speed : optional
 
     # ---------------------------------------------------------------- streaming
 
-    def step(self, command: Any, contacts: Any = None) -> GaitState:
+    def step(self, command: ArrayLike | None, contacts: ArrayLike | None = None) -> GaitState:
         """Advance one tick of ``dt`` under ``command``.
 
         Parameters

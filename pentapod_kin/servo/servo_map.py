@@ -7,6 +7,7 @@ from collections.abc import Mapping
 from typing import Any
 
 import numpy as np
+from numpy.typing import ArrayLike, NDArray
 
 from .._arrays import as_leg_batch, check_robot
 from ..robot import JOINT_NAMES, Robot
@@ -167,6 +168,23 @@ class ServoMap:
     __slots__ = ("robot", *_SERVO_FIELDS, "_gain", "_bias", "_lo", "_hi", "_pulse_lo",
                  "_pulse_hi", "_joint_of_channel")
 
+    # The fields, set once in __init__ (the instance is frozen); arrays are read-only.
+    robot: Robot
+    channels: NDArray[np.int64]
+    offsets: NDArray[np.float64]
+    directions: NDArray[np.float64]
+    at_0_us: NDArray[np.float64]
+    at_180_us: NDArray[np.float64]
+    trim_us: NDArray[np.float64]
+    pulse_range_us: NDArray[np.float64]
+    _gain: NDArray[np.float64]
+    _bias: NDArray[np.float64]
+    _lo: NDArray[np.float64]
+    _hi: NDArray[np.float64]
+    _pulse_lo: NDArray[np.float64]
+    _pulse_hi: NDArray[np.float64]
+    _joint_of_channel: NDArray[np.intp] | None
+
     def __init__(
         self,
         robot: Robot,
@@ -232,7 +250,7 @@ class ServoMap:
         """Number of servo channels, ``3 * robot.n_legs``."""
         return self.channels.size
 
-    def check(self, angles: Any) -> np.ndarray:
+    def check(self, angles: ArrayLike) -> np.ndarray:
         """Which joint angles are inside their limits (inclusive), without raising.
 
         Parameters
@@ -272,7 +290,7 @@ class ServoMap:
             f"[{lo:.6g}, {hi:.6g}] rad ([{math.degrees(lo):.2f}, {math.degrees(hi):.2f}] deg)"
         )
 
-    def pulses_us(self, angles: Any) -> np.ndarray:
+    def pulses_us(self, angles: ArrayLike) -> np.ndarray:
         """Pulse width of each joint's servo.
 
         Parameters
@@ -301,7 +319,7 @@ class ServoMap:
         np.maximum(p, self._pulse_lo, out=p)
         return np.minimum(p, self._pulse_hi, out=p)
 
-    def channel_pulses_us(self, angles: Any) -> np.ndarray:
+    def channel_pulses_us(self, angles: ArrayLike) -> np.ndarray:
         """Pulse widths in channel order, what :func:`two_timer_schedule` takes.
 
         Parameters
@@ -333,7 +351,7 @@ class ServoMap:
         """Pulse change per radian of joint angle of each servo, ``(n_legs, 3)``, > 0."""
         return np.abs(self._gain)
 
-    def angles_from_pulses_us(self, pulses_us: Any) -> np.ndarray:
+    def angles_from_pulses_us(self, pulses_us: ArrayLike) -> np.ndarray:
         """Joint angles that the servos' pulse widths set: the inverse of :meth:`pulses_us`.
 
         Parameters
