@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import math
 import os
+from collections.abc import Callable
 from importlib import resources
 from pathlib import Path
 
@@ -56,7 +57,8 @@ def _float_order(values: np.ndarray) -> np.ndarray:
     return np.where(u >> 31, -(u & 0x7FFFFFFF), u)
 
 
-def _minimax_line(f, fp_inverse, u0: float, u1: float) -> tuple[float, float]:
+def _minimax_line(f: Callable[[float], float], fp_inverse: Callable[[float], float], u0: float,
+                  u1: float) -> tuple[float, float]:
     """``(a0, a1)`` of the minimax line of convex or concave ``f`` on ``[u0, u1]``.
 
     The secant, moved by half its largest gap to the curve, at ``fp_inverse(slope)``.

@@ -247,9 +247,10 @@ class Decoder:
         if problem is not None:
             self._count(problem)
             return None
-        fresh_session = (self._new_session or self.last is None
-                         or now - self.last.received > self.session_timeout)
-        problem = None if fresh_session else _seq_problem(seq, self.last.seq)
+        last = self.last
+        fresh_session = (self._new_session or last is None
+                         or now - last.received > self.session_timeout)
+        problem = None if fresh_session or last is None else _seq_problem(seq, last.seq)
         if problem is not None:
             self._count(problem)
             return None

@@ -103,7 +103,7 @@ class Command:
         return np.array([self.vx, self.vy, self.wz])
 
 
-def crc16_ccitt_false(data: bytes) -> int:
+def crc16_ccitt_false(data: bytes | bytearray) -> int:
     """CRC-16/CCITT-FALSE of ``data`` (poly 0x1021, init 0xFFFF, no reflection, no xor).
 
     Parameters
