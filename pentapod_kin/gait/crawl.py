@@ -269,6 +269,11 @@ class Crawl(Stepping):
             return
         self._set_escape(walk, command, leg)
 
+    def reanchor(self, turn: np.ndarray, shift: np.ndarray) -> None:
+        """Move the escape goal (world x, y) by the planar map ``p -> turn @ p + shift``."""
+        if self._goal is not None:
+            self._goal = (self._goal[0], turn @ self._goal[1] + shift)
+
     def _set_escape(self, walk: Walk, command: np.ndarray, leg: int) -> None:
         """Make the nearest body position from which a leg can lift the body's goal."""
         stance_time = self.footholds.time_to_boundary(walk, command)

@@ -26,7 +26,7 @@ from typing import Any
 import numpy as np
 
 from .._arrays import check_robot
-from .._scalars import leg_indices, positive
+from .._scalars import leg_indices, positive, real
 from ..frames import pose_rotation
 from ..robot import Robot
 from ..terrain import Terrain
@@ -322,6 +322,50 @@ command_timeout, touchdown_speed : optional
         sensed = None if contacts is None else self._as_contacts(contacts)
         self.advance(c, sensed)
         return self.state
+
+    def reanchor(self, x: float, y: float, yaw: float) -> None:
+        """Re-anchor the planner's world frame on a measured horizontal body pose.
+
+        The planner keeps the body's pose in its world frame by integrating
+        the twists it plans; a real robot's feet slip and its servos lag, so
+        the true pose drifts from it. Given the measured ``x``, ``y`` and
+        ``yaw`` (odometry, motion capture, an IMU's heading), the body and
+        every world-frame point the planner holds (feet, swing targets, the
+        crawl's escape goal) are moved by the one planar rigid motion that
+        puts the planned body on the measured one. Everything relative to the
+        body (joint angles, swings, the stability margin) is unchanged, so the
+        walk goes on smoothly; what changes is where in the world it is
+        planned, which on uneven ground is where footholds are looked up, and
+        the world heading that body-frame commands are followed in. Height,
+        roll and pitch stay the planner's: on the robot they follow the ground
+        under the feet (which contacts already measure), and an IMU's tilt is
+        for stopping on a fall rather than re-planning.
+
+        Without calls to this method the planner is unchanged.
+
+        Parameters
+        ----------
+        x, y : float
+            Measured body position in the world, metres.
+        yaw : float
+            Measured body heading, radians.
+
+        Raises
+        ------
+        ValueError
+            If a value is not a finite real number; the state is unchanged.
+        """
+        x, y, yaw = real(x, "x"), real(y, "y"), real(yaw, "yaw")
+        w = self._walk
+        turn_by = yaw - w.pose[5]
+        c, s = math.cos(turn_by), math.sin(turn_by)
+        turn = np.array([[c, -s], [s, c]])
+        shift = np.array([x, y]) - turn @ w.pose[:2]
+        w.pose[:2] = x, y
+        w.pose[5] = yaw
+        w.feet[:, :2] = w.feet[:, :2] @ turn.T + shift
+        w.target_world[:, :2] = w.target_world[:, :2] @ turn.T + shift
+        self._stepping.reanchor(turn, shift)
 
     def _as_contacts(self, contacts: Any) -> np.ndarray:
         c = np.asarray(contacts)

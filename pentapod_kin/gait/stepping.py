@@ -58,6 +58,9 @@ class Stepping:
         self.sequence = lift_sequence(robot.n_legs)
         self.turn = 0
 
+    def reanchor(self, turn: np.ndarray, shift: np.ndarray) -> None:
+        """Move world-frame goals by the planar map ``p -> turn @ p + shift``; none here."""
+
     def prepare(self, walk: Walk) -> None:
         """Adjust the neutral feet before the robot stands (nothing by default)."""
 

@@ -1,0 +1,32 @@
+"""The gait in MuJoCo: position servos, pinned contact settings, terrain, open and closed loop.
+
+Needs the ``physics`` extra (``pip install '.[physics]'``: MuJoCo); only the
+servo model (:mod:`~pentapod_kin.physics.servo_model`) is importable without
+it, and the rest imports MuJoCo when first run.
+
+- :func:`servo_model`: a catalogue servo as a position loop clipped at its
+  stall torque, back-EMF damping and reflected rotor inertia;
+- :func:`build_scene`: :func:`pentapod_kin.models.to_mjcf` unchanged, plus
+  the servos, the contact settings (:data:`CONTACT`: elliptic cone,
+  impratio 10) and the ground of :mod:`pentapod_kin.terrain`;
+- :func:`open_loop` and :func:`closed_loop`: a planned walk replayed, or a
+  planner ticked against the simulator with foot contacts and the measured
+  body pose fed back;
+- :class:`PhysicsRun`: per-tick arrays and :meth:`~PhysicsRun.summary`,
+  :meth:`~PhysicsRun.failures` (the report's qualification, :data:`LIMITS`);
+- :func:`render_gif`: an offscreen animation.
+
+>>> from pentapod_kin.physics import servo_model
+>>> servo_model("SG90").servo.name
+'SG90'
+"""
+
+from .render import render_frames, render_gif
+from .results import LIMITS, PhysicsRun, stance_phases
+from .runs import closed_loop, open_loop
+from .scene import CONTACT, Scene, build_scene
+from .servo_model import ServoModel, rated_step_time, servo_model
+
+__all__ = ["CONTACT", "LIMITS", "PhysicsRun", "Scene", "ServoModel", "build_scene",
+           "closed_loop", "open_loop", "rated_step_time", "render_frames", "render_gif",
+           "servo_model", "stance_phases"]

@@ -1,0 +1,165 @@
+"""Open and closed loop: the gait's joint angles driving the simulated servos.
+
+- :func:`open_loop` replays a :class:`~pentapod_kin.gait.Trajectory`'s joint
+  angles as servo targets, one row per control tick; nothing is fed back.
+- :func:`closed_loop` ticks a :class:`~pentapod_kin.gait.Planner` against the
+  simulator. Each tick the planner gets what the robot's sensors would give:
+  the feet touching the ground, as foot switches
+  (``Planner.step(command, contacts=...)``: a lowered foot touches down where
+  it feels the ground), and the measured horizontal body pose, by
+  :meth:`Planner.reanchor <pentapod_kin.gait.Planner.reanchor>` (the planner's
+  world frame is moved onto the measured ``x, y, yaw``, so footholds are
+  looked up on the real ground and commands are followed from the real
+  heading). Re-anchoring was chosen over an attitude correction because it
+  keeps every body-relative quantity of the plan (joint angles, swings,
+  margin) continuous: it can only move where the walk is planned, never make
+  a joint jump.
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+
+from .._scalars import positive
+from ..gait import Planner, Trajectory
+from ..gait.simulate import _as_commands
+from ..robot import Robot
+from ..terrain import Terrain
+from .results import PhysicsRun
+from .scene import build_scene
+from .simulation import Recorder
+
+__all__ = ["closed_loop", "open_loop"]
+
+#: Time the robot stands on its servos before the commanded motion starts, seconds.
+SETTLE_TIME = 0.3
+
+
+def _result(rec: Recorder, planned_body: np.ndarray, commanded: np.ndarray,
+            planned_contact: np.ndarray) -> PhysicsRun:
+    s = rec.scene
+    t = np.arange(planned_body.shape[0]) * rec.dt
+    return PhysicsRun(t, planned_body, rec.body, commanded, rec.angles, planned_contact,
+                      rec.contact, rec.slip, rec.peak_torque, rec.stall_time, rec.fell, rec.qpos,
+                      s.servo.stall, s.servo.speed, rec.dt)
+
+
+def open_loop(robot: Robot, trajectory: Trajectory, *, servo: Any = "DS3218",
+              terrain: Terrain | None = None, friction: float = 0.9) -> PhysicsRun:
+    """Replay a planned walk's joint angles through the simulated servos.
+
+    Parameters
+    ----------
+    robot : Robot
+        The robot the trajectory was planned for.
+    trajectory : Trajectory
+        From :func:`pentapod_kin.gait.simulate` (its tick must be a whole
+        number of 1 ms physics steps).
+    servo : Servo, str or ServoModel, default "DS3218"
+        The servo at every joint.
+    terrain : callable, optional
+        The ground the walk was planned on (flat at ``z = 0`` by default).
+    friction : float, default 0.9
+        Sliding friction coefficient.
+
+    Returns
+    -------
+    PhysicsRun
+        One row per trajectory row.
+
+    Raises
+    ------
+    ValueError, TypeError
+        As :func:`~pentapod_kin.physics.scene.build_scene`, or for a tick that
+        is not a whole number of physics steps.
+    """
+    if not isinstance(trajectory, Trajectory):
+        raise TypeError(f"trajectory must be a Trajectory, got {type(trajectory).__name__}")
+    dt = float(trajectory.t[1] - trajectory.t[0])
+    rec = Recorder(build_scene(robot, servo, terrain=terrain, friction=friction),
+                   trajectory.t.size - 1, dt)
+    rec.place(trajectory.body[0], trajectory.angles[0], SETTLE_TIME)
+    for k in range(1, trajectory.t.size):
+        rec.tick(trajectory.angles[k])
+    return _result(rec, trajectory.body.copy(), trajectory.angles.copy(),
+                   trajectory.contact.copy())
+
+
+def _planned_step(before: np.ndarray, after: np.ndarray, path: np.ndarray) -> np.ndarray:
+    """``path`` moved on by the planner's own motion from ``before`` to ``after``."""
+    c, s = np.cos(before[5]), np.sin(before[5])
+    dx, dy = after[:2] - before[:2]
+    local = np.array([c * dx + s * dy, -s * dx + c * dy])
+    c, s = np.cos(path[5]), np.sin(path[5])
+    out = after.copy()
+    out[:2] = path[:2] + [c * local[0] - s * local[1], s * local[0] + c * local[1]]
+    out[5] = path[5] + (after[5] - before[5])
+    return out
+
+
+def closed_loop(robot: Robot, commands: Any, dt: float = 0.01, *, servo: Any = "DS3218",
+                terrain: Terrain | None = None, friction: float = 0.9,
+                received: Any = None, sense: bool = True, **options: Any) -> PhysicsRun:
+    """Tick a :class:`~pentapod_kin.gait.Planner` against the simulator.
+
+    Parameters
+    ----------
+    robot : Robot
+    commands : array-like, shape (T, 3)
+        ``(vx, vy, wz)`` in the body frame for each tick.
+    dt : float, default 0.01
+        Control tick, seconds (a whole number of 1 ms physics steps).
+    servo, terrain, friction
+        As :func:`open_loop`.
+    received : array-like of bool, shape (T,), optional
+        Which ticks' commands arrived (``Planner.step(None)`` on the others:
+        the command watchdog). All by default.
+    sense : bool, default True
+        Feed the measured contacts and body pose back to the planner; False
+        plans as if open loop, tick by tick.
+    **options
+        Keyword arguments of :class:`~pentapod_kin.gait.Planner`
+        (``params``, ``disabled_legs``, the option fields).
+
+    Returns
+    -------
+    PhysicsRun
+        ``T + 1`` rows. ``planned_body`` is the planner's own body path: the
+        motion it planned each tick, chained from the start (re-anchoring
+        moves the planner onto the measured pose, not this path).
+
+    Raises
+    ------
+    ValueError, TypeError
+        For bad commands or options, as :func:`pentapod_kin.gait.simulate`
+        and :func:`open_loop`.
+    """
+    c = _as_commands(commands)
+    fresh = np.ones(c.shape[0], dtype=np.bool_) if received is None else np.asarray(received)
+    if fresh.dtype != np.bool_ or fresh.shape != (c.shape[0],):
+        raise ValueError(f"received must be bool of shape ({c.shape[0]},), got {fresh.dtype} "
+                         f"of shape {fresh.shape}")
+    dt = positive(dt, "dt")
+    planner = Planner(robot, dt, terrain=terrain, **options)
+    rec = Recorder(build_scene(robot, servo, terrain=terrain, friction=friction),
+                   c.shape[0], dt)
+    rows = c.shape[0] + 1
+    planned = np.empty((rows, 6))
+    commanded = np.empty((rows, robot.n_legs, 3))
+    contact = np.empty((rows, robot.n_legs), dtype=np.bool_)
+    state = planner.state
+    rec.place(state.body, state.angles, SETTLE_TIME)
+    planned[0], commanded[0], contact[0] = state.body, state.angles, state.contact
+    for k in range(1, rows):
+        if sense:
+            x, y, _, _, _, yaw = rec.measured_pose()
+            planner.reanchor(x, y, yaw)
+        before = planner.state.body
+        state = planner.step(c[k - 1] if fresh[k - 1] else None,
+                             contacts=rec.measured_contacts() if sense else None)
+        planned[k] = _planned_step(before, state.body, planned[k - 1])
+        commanded[k], contact[k] = state.angles, state.contact
+        rec.tick(state.angles)
+    return _result(rec, planned, commanded, contact)
