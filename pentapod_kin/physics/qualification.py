@@ -1,0 +1,137 @@
+"""The report's qualification cases in physics: named maneuvers run closed loop.
+
+Each :class:`Case` is a command sequence, a ground and (for the crawl) a
+disabled leg; :func:`run_case` runs one on the default robot (or any) with a
+servo class and returns the :class:`~pentapod_kin.physics.PhysicsRun`, whose
+:meth:`~pentapod_kin.physics.PhysicsRun.failures` are the checks. The
+``seconds`` of a case scale its maneuver, so a test can run a short version
+and ``bench/qualify_physics.py`` the full one.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+
+from .. import terrain as _terrain
+from .._scalars import positive
+from ..gait import crawl_robot
+from ..robot import Robot
+from .results import PhysicsRun
+from .runs import closed_loop
+
+__all__ = ["CASES", "Case", "run_case"]
+
+#: The walking speed of the heading cases, m/s (the report's 100 mm/s).
+SPEED = 0.1
+
+#: The turning rate of the rotation cases, rad/s.
+TURN_RATE = 0.5
+
+
+@dataclass(frozen=True)
+class Case:
+    """One qualification maneuver.
+
+    Attributes
+    ----------
+    name : str
+    segments : tuple of (fraction, (vx, vy, wz))
+        Pieces of the maneuver: a share of its duration and the command.
+    seconds : float
+        Duration of the full maneuver, seconds.
+    terrain : callable or None
+        Ground (None: flat).
+    disabled_legs : tuple of int
+    stop_after : float or None
+        If set, commands stop arriving after this share of the maneuver (the
+        watchdog must stop the robot).
+    """
+
+    name: str
+    segments: tuple[tuple[float, tuple[float, float, float]], ...]
+    seconds: float
+    terrain: Any = None
+    disabled_legs: tuple[int, ...] = field(default=())
+    stop_after: float | None = None
+
+    def commands(self, seconds: float | None = None, dt: float = 0.01) -> np.ndarray:
+        """Return the ``(T, 3)`` commands over ``seconds`` (default the full maneuver)."""
+        total = self.seconds if seconds is None else positive(seconds, "seconds")
+        return np.concatenate([np.tile(c, (max(1, round(share * total / dt)), 1))
+                               for share, c in self.segments])
+
+
+def _heading(deg: int) -> Case:
+    a = math.radians(deg)
+    return Case(f"heading-{deg:03d}", ((1.0, (SPEED * math.cos(a), SPEED * math.sin(a), 0.0)),),
+                1.0 / SPEED)
+
+
+def _cases() -> dict[str, Case]:
+    turn = 0.5 * math.pi / TURN_RATE
+    slope = _terrain.incline(0.10)
+    cases = [_heading(d) for d in range(0, 360, 30)]
+    cases += [Case("turn-left-90", ((1.0, (0.0, 0.0, TURN_RATE)),), turn),
+              Case("turn-right-90", ((1.0, (0.0, 0.0, -TURN_RATE)),), turn)]
+    incline = ((0.3, (SPEED, 0.0, 0.0)), (0.3, (0.0, SPEED, 0.0)), (0.3, (-SPEED, 0.0, 0.0)),
+               (0.1, (0.0, 0.0, TURN_RATE)))
+    cases.append(Case("incline-10pct", incline, 10.0, terrain=slope))
+    blocks = ((6 / 22, (0.15, 0.0, 0.0)), (6 / 22, (0.0, 0.15, 0.0)),
+              (4 / 22, (0.0, 0.0, 0.6)), (6 / 22, (-0.1, -0.1, 0.0)))
+    cases.append(Case("blocks-20mm", blocks, 22.0,
+                      terrain=_terrain.random_blocks(max_height=0.02, seed=1, extent=1.5)))
+    crawl = ((2 / 3, (SPEED, 0.0, 0.0)), (1 / 3, (0.0, 0.0, TURN_RATE)))
+    cases += [Case(f"crawl-leg{leg}", crawl, 12.0, disabled_legs=(leg,)) for leg in range(5)]
+    cases.append(Case("watchdog-stop", ((1.0, (SPEED, 0.0, 0.0)),), 3.0, stop_after=0.5))
+    return {c.name: c for c in cases}
+
+
+#: Every case by name: 12 headings 30 deg apart, turning 90 deg both ways, the
+#: 10% incline (up, across, down, turning), 20 mm blocks (the kinematic terrain
+#: test's maneuver), each single disabled leg crawling, the watchdog stop.
+CASES: dict[str, Case] = _cases()
+
+
+def run_case(case: Case | str, servo: Any = "DS3218", *, robot: Robot | None = None,
+             seconds: float | None = None, friction: float = 0.9,
+             dt: float = 0.01) -> PhysicsRun:
+    """Run one case closed loop (:func:`~pentapod_kin.physics.closed_loop`).
+
+    Parameters
+    ----------
+    case : Case or str
+        A case or its name in :data:`CASES`.
+    servo : Servo, str or ServoModel, default "DS3218"
+    robot : Robot, optional
+        The default robot by default; with disabled legs, its
+        :func:`~pentapod_kin.gait.crawl_robot`.
+    seconds : float, optional
+        Run the maneuver over this time instead of its full duration.
+    friction : float, default 0.9
+    dt : float, default 0.01
+
+    Returns
+    -------
+    PhysicsRun
+
+    Raises
+    ------
+    ValueError
+        If ``case`` names no case.
+    """
+    if isinstance(case, str):
+        if case not in CASES:
+            raise ValueError(f"case must be one of {', '.join(CASES)}, got {case!r:.60}")
+        case = CASES[case]
+    robot = crawl_robot(robot or Robot(), case.disabled_legs)
+    commands = case.commands(seconds, dt)
+    received = None
+    if case.stop_after is not None:
+        received = np.arange(commands.shape[0]) < case.stop_after * commands.shape[0]
+    return closed_loop(robot, commands, dt, servo=servo, terrain=case.terrain,
+                       friction=friction, received=received,
+                       disabled_legs=case.disabled_legs)

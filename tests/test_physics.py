@@ -1,0 +1,212 @@
+"""The gait in MuJoCo (``pentapod_kin.physics``): servo model, scene, loops, qualification.
+
+Needs the ``physics`` extra (``pip install '.[physics]'``). Without MuJoCo
+these tests skip with the reason; under CI (``CI=true``) they fail instead.
+Short maneuvers keep the module to about a minute; ``bench/qualify_physics.py``
+runs every case at full length.
+"""
+
+import importlib
+import json
+import math
+import os
+
+import numpy as np
+import pytest
+
+import pentapod_kin as pk
+from pentapod_kin import terrain
+from pentapod_kin.gait import Planner, simulate
+from pentapod_kin.physics import servo_model
+
+IN_CI = os.environ.get("CI") == "true"
+
+#: Seconds of each short qualification maneuver.
+SHORT = 3.0
+
+
+@pytest.fixture(scope="module")
+def mujoco():
+    try:
+        return importlib.import_module("mujoco")
+    except ImportError:
+        reason = "mujoco is not installed (pip install '.[physics]')"
+    if IN_CI:
+        pytest.fail(f"CI=true, so the physics tests must run, but {reason}")
+    pytest.skip(reason)
+
+
+@pytest.fixture(scope="module")
+def physics(mujoco):
+    return importlib.import_module("pentapod_kin.physics")
+
+
+def _step(mujoco, model, step, seconds=0.3, load=0.0):
+    """One hinge driven by the servo model from 0 to ``step``: times and angles."""
+    xml = f"""<mujoco><option timestep="0.0005" gravity="0 0 0"/><worldbody><body>
+      <joint name="j" type="hinge" axis="0 0 1" damping="{model.damping!r}"
+             armature="{model.armature!r}"/>
+      <inertial pos="0 0 0" mass="0.01" diaginertia="{load + 1e-9!r} 1e-9 1e-9"/>
+      </body></worldbody><actuator><position joint="j" kp="{model.kp!r}" kv="{model.kv!r}"
+      forcerange="{-model.stall!r} {model.stall!r}"/></actuator></mujoco>"""
+    m = mujoco.MjModel.from_xml_string(xml)
+    d = mujoco.MjData(m)
+    d.ctrl[0] = step
+    q = np.empty(round(seconds / m.opt.timestep))
+    for i in range(q.size):
+        mujoco.mj_step(m, d)
+        q[i] = d.qpos[0]
+    return (np.arange(q.size) + 1) * m.opt.timestep, q
+
+
+def _settling_time(t, q, step, band=0.02):
+    outside = np.flatnonzero(np.abs(q - step) > band * step)
+    return t[outside[-1] + 1]
+
+
+@pytest.mark.parametrize("name", ["DS3218", "MG996R", "SG90"])
+def test_a_20_degree_step_settles_within_1_3_rated_times_without_overshoot(mujoco, name):
+    model = servo_model(name)
+    step = math.radians(20.0)
+    t, q = _step(mujoco, model, step)
+    ratio = _settling_time(t, q, step) / (step / model.speed)
+    print(f"{name}: settles in {ratio:.2f} rated times, overshoot {(q.max() / step - 1):.2%}")
+    assert ratio <= 1.3
+    assert q.max() <= step * 1.01
+
+
+def test_the_servo_model_never_beats_its_rated_speed(mujoco):
+    model = servo_model("DS3218")
+    t, q = _step(mujoco, model, math.radians(90.0))
+    assert np.diff(q).max() / (t[1] - t[0]) <= model.speed
+    # flat out at rated speed the model gives no torque; stalled it gives the stall torque
+    assert model.torque(10.0, 0.0, model.speed) == pytest.approx(0.0, abs=1e-12)
+    assert model.torque(10.0, 0.0, 0.0) == pytest.approx(model.stall)
+
+
+def test_armature_slows_a_loaded_step_a_little(mujoco):
+    """Sensitivity to the reflected rotor inertia (docs/physics.md): doubling it costs ~10%."""
+    step, load = math.radians(20.0), 0.002
+    times = [_settling_time(*_step(mujoco, servo_model("DS3218", motor_time=tm), step, load=load),
+                            step) for tm in (0.002, 0.004, 0.008)]
+    print("settling with motor time 2, 4, 8 ms:", [f"{x * 1e3:.0f} ms" for x in times])
+    assert times[0] < times[1] < times[2] < 1.5 * times[0]
+
+
+def test_bad_servo_options_raise():
+    with pytest.raises(ValueError, match="band"):
+        servo_model("DS3218", band=0.0)
+    with pytest.raises(ValueError, match="unknown servo"):
+        servo_model("XYZ")
+
+
+def test_the_scene_is_the_export_plus_servos_and_pinned_contacts(physics, mujoco):
+    robot = pk.Robot()
+    scene = physics.build_scene(robot, "DS3218", friction=0.5)
+    m, model = scene.model, servo_model("DS3218")
+    export = mujoco.MjModel.from_xml_string(pk.models.to_mjcf(robot, servo="DS3218"))
+    np.testing.assert_array_equal(m.body_mass, export.body_mass)
+    np.testing.assert_array_equal(m.body_inertia, export.body_inertia)
+    assert m.opt.cone == mujoco.mjtCone.mjCONE_ELLIPTIC and m.opt.impratio == 10
+    assert m.nu == 3 * robot.n_legs
+    np.testing.assert_allclose(m.actuator_gainprm[:, 0], model.kp)
+    np.testing.assert_allclose(m.actuator_forcerange, [[-model.stall, model.stall]] * m.nu)
+    np.testing.assert_allclose(m.dof_damping[6:], model.damping)
+    np.testing.assert_allclose(m.dof_armature[6:], model.armature)
+    np.testing.assert_allclose(m.geom_friction[:, 0], 0.5)
+
+
+def test_terrain_becomes_planes_and_boxes(physics, mujoco):
+    robot = pk.Robot()
+    blocks = terrain.random_blocks(max_height=0.02, extent=0.5, seed=3)
+    scene = physics.build_scene(robot, terrain=blocks)
+    raised = int((blocks.heights > blocks.heights.min() + 1e-4).sum())
+    assert len(scene.ground_geoms) == raised + 1
+    slope = physics.build_scene(robot, terrain=terrain.incline(0.1, math.pi / 2))
+    floor = mujoco.mj_name2id(slope.model, mujoco.mjtObj.mjOBJ_GEOM, "floor")
+    mujoco.mj_forward(slope.model, slope.data)
+    normal = slope.data.geom_xmat[floor].reshape(3, 3)[:, 2]
+    np.testing.assert_allclose(normal, np.array([0.0, -0.1, 1.0]) / math.hypot(0.1, 1.0),
+                               atol=1e-12)
+    with pytest.raises(ValueError, match="terrain"):
+        physics.build_scene(robot, terrain=lambda x, y: x * 0)
+    with pytest.raises(ValueError, match="friction"):
+        physics.build_scene(robot, friction=0.0)
+
+
+def test_open_loop_replays_the_plan_and_shows_the_servo_speed_gap(physics):
+    """Default servo_speed (0.15 s/60 deg) is faster than a DS3218's rated 0.16 s/60 deg."""
+    robot = pk.Robot()
+    traj = simulate(robot, np.tile([0.1, 0.0, 0.0], (200, 1)))
+    run = physics.open_loop(robot, traj)
+    s = run.summary()
+    assert run.body.shape == traj.body.shape and run.commanded.shape == traj.angles.shape
+    assert abs(s["achieved_distance_m"] / s["planned_distance_m"] - 1) < 0.1
+    assert s["max_roll_pitch_deg"] < 5
+    assert s["overspeed_tick_share"] > 0.3
+
+
+def test_reanchor_moves_the_plan_rigidly_and_keeps_the_walk(physics):
+    a, b = Planner(pk.Robot(), 0.01), Planner(pk.Robot(), 0.01)
+    for _ in range(30):
+        a.step((0.1, 0.0, 0.0))
+        b.step((0.1, 0.0, 0.0))
+    b.reanchor(1.0, 2.0, 0.5)
+    for _ in range(30):
+        sa, sb = a.step((0.1, 0.0, 0.0)), b.step((0.1, 0.0, 0.0))
+    np.testing.assert_allclose(sb.angles, sa.angles, atol=1e-9)
+    assert sb.body[5] == pytest.approx(sa.body[5] + 0.5)
+    with pytest.raises(ValueError, match="yaw"):
+        b.reanchor(0.0, 0.0, math.nan)
+
+
+def _check(run, name):
+    s = run.summary()
+    print(f"{name}: " + json.dumps({k: (round(v, 4) if isinstance(v, float) else v)
+                                    for k, v in s.items()}))
+    return s, run.failures()
+
+
+@pytest.mark.parametrize("name", ["heading-000", "heading-090", "heading-210", "turn-left-90",
+                                  "turn-right-90", "incline-10pct", "watchdog-stop"])
+def test_the_default_robot_qualifies_in_physics(physics, name):
+    from pentapod_kin.physics.qualification import CASES, run_case
+
+    case = CASES[name]
+    run = run_case(case, seconds=min(SHORT, case.seconds))
+    s, failures = _check(run, name)
+    assert failures == []
+    if name.startswith("heading"):
+        assert abs(s["achieved_distance_m"] / s["planned_distance_m"] - 1) <= 0.1
+        assert abs(s["heading_error_deg"]) <= 5
+        assert s["planned_distance_m"] / SHORT >= 0.085  # 100 mm/s less the start-up
+    if name.startswith("turn"):
+        assert abs(s["achieved_turn_deg"] - s["planned_turn_deg"]) <= 5
+        assert s["achieved_distance_m"] < 0.05 * 2 * robot_radius()
+    if name == "watchdog-stop":
+        tail = run.body[-50:, :2]
+        assert np.hypot(*(tail[-1] - tail[0])) < 1e-3  # stopped, standing
+
+
+def robot_radius():
+    return pk.Robot().body_radius
+
+
+@pytest.mark.parametrize("name", ["blocks-20mm", "crawl-leg0"])
+@pytest.mark.xfail(reason="does not qualify in physics yet: blocks slip over 10 mm; the "
+                          "four-legged crawl sags over 5 deg and a tibia grazes the ground "
+                          "(docs/physics.md)", strict=True)
+def test_rough_ground_and_the_crawl_do_not_qualify_yet(physics, name):
+    from pentapod_kin.physics.qualification import run_case
+
+    _, failures = _check(run_case(name, seconds=SHORT), name)
+    assert failures == []
+
+
+def test_a_too_weak_servo_fails_the_checks(physics):
+    from pentapod_kin.physics.qualification import run_case
+
+    run = run_case("heading-000", "SG90", seconds=SHORT)
+    s, failures = _check(run, "SG90 heading-000")
+    assert failures, "an SG90-class servo must not qualify"
+    assert any(f.startswith(("fell", "stall", "stance_tracking", "max_roll")) for f in failures)
