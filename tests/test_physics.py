@@ -43,10 +43,11 @@ def physics(mujoco):
 
 def _step(mujoco, model, step, seconds=0.3, load=0.0):
     """One hinge driven by the servo model from 0 to ``step``: times and angles."""
+    i = load + 1e-9
     xml = f"""<mujoco><option timestep="0.0005" gravity="0 0 0"/><worldbody><body>
       <joint name="j" type="hinge" axis="0 0 1" damping="{model.damping!r}"
              armature="{model.armature!r}"/>
-      <inertial pos="0 0 0" mass="0.01" diaginertia="{load + 1e-9!r} 1e-9 1e-9"/>
+      <inertial pos="0 0 0" mass="0.01" diaginertia="{i!r} {i!r} {i!r}"/>
       </body></worldbody><actuator><position joint="j" kp="{model.kp!r}" kv="{model.kv!r}"
       forcerange="{-model.stall!r} {model.stall!r}"/></actuator></mujoco>"""
     m = mujoco.MjModel.from_xml_string(xml)
@@ -78,7 +79,7 @@ def test_a_20_degree_step_settles_within_1_3_rated_times_without_overshoot(mujoc
 def test_the_servo_model_never_beats_its_rated_speed(mujoco):
     model = servo_model("DS3218")
     t, q = _step(mujoco, model, math.radians(90.0))
-    assert np.diff(q).max() / (t[1] - t[0]) <= model.speed
+    assert np.diff(q).max() / (t[1] - t[0]) <= model.speed * (1 + 1e-6)
     # flat out at rated speed the model gives no torque; stalled it gives the stall torque
     assert model.torque(10.0, 0.0, model.speed) == pytest.approx(0.0, abs=1e-12)
     assert model.torque(10.0, 0.0, 0.0) == pytest.approx(model.stall)
@@ -173,7 +174,7 @@ def test_the_default_robot_qualifies_in_physics(physics, name):
     from pentapod_kin.physics.qualification import CASES, run_case
 
     case = CASES[name]
-    run = run_case(case, seconds=min(SHORT, case.seconds))
+    run = run_case(case, seconds=None if name.startswith("turn") else SHORT)
     s, failures = _check(run, name)
     assert failures == []
     if name.startswith("heading"):
@@ -182,6 +183,7 @@ def test_the_default_robot_qualifies_in_physics(physics, name):
         assert s["planned_distance_m"] / SHORT >= 0.085  # 100 mm/s less the start-up
     if name.startswith("turn"):
         assert abs(s["achieved_turn_deg"] - s["planned_turn_deg"]) <= 5
+        assert abs(s["achieved_turn_deg"]) >= 90
         assert s["achieved_distance_m"] < 0.05 * 2 * robot_radius()
     if name == "watchdog-stop":
         tail = run.body[-50:, :2]

@@ -13,7 +13,7 @@ import sys
 from collections.abc import Callable, Sequence
 
 from ..robot import Robot
-from . import bench, design, export, robot, schedule, simulate, teleop, workspace
+from . import bench, design, export, physics, robot, schedule, simulate, teleop, workspace
 from ._common import EXIT_USAGE as EXIT_USAGE
 from ._common import CliError as CliError
 from ._common import OneLineErrorParser, load_robot
@@ -30,7 +30,7 @@ __all__ = ["main"]
 
 #: The subcommands, in the order ``--help`` lists them: each module's
 #: ``add_parser(subparsers, common)`` adds one, its ``run`` default the command.
-_SUBCOMMANDS = (robot, workspace, bench, simulate, schedule, design, teleop, export)
+_SUBCOMMANDS = (robot, workspace, bench, simulate, physics, schedule, design, teleop, export)
 
 
 def build_parser() -> argparse.ArgumentParser:

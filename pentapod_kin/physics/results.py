@@ -64,6 +64,8 @@ class PhysicsRun:
         Time at the stall limit in the tick, seconds.
     fell : ndarray of bool, shape (T + 1,)
         Whether anything but a foot touched the ground in the tick.
+    margin : ndarray, shape (T + 1,)
+        The planner's static stability margin, metres.
     qpos : ndarray, shape (T + 1, nq)
         MuJoCo's ``qpos`` at the end of each tick (for rendering).
     stall_torque, rated_speed, dt : float
@@ -81,6 +83,7 @@ class PhysicsRun:
     peak_torque: np.ndarray
     stall_time: np.ndarray
     fell: np.ndarray
+    margin: np.ndarray
     qpos: np.ndarray
     stall_torque: float
     rated_speed: float
@@ -112,7 +115,8 @@ class PhysicsRun:
         phases), ``stance_tracking_error_deg`` (max over planned stance ticks
         and joints), ``stall_time_stance_s`` and ``stall_time_swing_s`` (the
         worst joint's total time at its stall limit while its leg is in
-        planned stance, in swing), ``peak_torque_nm``, ``duration_s`` and
+        planned stance, in swing), ``peak_torque_nm``, ``min_margin_m`` (the
+        planner's smallest stability margin), ``duration_s`` and
         ``overspeed_tick_share`` (fraction of ticks with any joint commanded
         above the rated speed).
         """
@@ -144,6 +148,7 @@ class PhysicsRun:
             "stall_time_stance_s": float(np.where(stance, self.stall_time, 0).sum(0).max()),
             "stall_time_swing_s": float(np.where(stance, 0, self.stall_time).sum(0).max()),
             "peak_torque_nm": float(self.peak_torque.max()),
+            "min_margin_m": float(self.margin.min()),
             "duration_s": float(self.t[-1]),
             "overspeed_tick_share": float(self.overspeed()[1:].mean()),
         }

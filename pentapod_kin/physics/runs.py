@@ -38,11 +38,11 @@ SETTLE_TIME = 0.3
 
 
 def _result(rec: Recorder, planned_body: np.ndarray, commanded: np.ndarray,
-            planned_contact: np.ndarray) -> PhysicsRun:
+            planned_contact: np.ndarray, margin: np.ndarray) -> PhysicsRun:
     s = rec.scene
     t = np.arange(planned_body.shape[0]) * rec.dt
     return PhysicsRun(t, planned_body, rec.body, commanded, rec.angles, planned_contact,
-                      rec.contact, rec.slip, rec.peak_torque, rec.stall_time, rec.fell, rec.qpos,
+                      rec.contact, rec.slip, rec.peak_torque, rec.stall_time, rec.fell, margin, rec.qpos,
                       s.servo.stall, s.servo.speed, rec.dt)
 
 
@@ -84,7 +84,7 @@ def open_loop(robot: Robot, trajectory: Trajectory, *, servo: Any = "DS3218",
     for k in range(1, trajectory.t.size):
         rec.tick(trajectory.angles[k])
     return _result(rec, trajectory.body.copy(), trajectory.angles.copy(),
-                   trajectory.contact.copy())
+                   trajectory.contact.copy(), trajectory.margin.copy())
 
 
 def _planned_step(before: np.ndarray, after: np.ndarray, path: np.ndarray) -> np.ndarray:
@@ -149,9 +149,11 @@ def closed_loop(robot: Robot, commands: Any, dt: float = 0.01, *, servo: Any = "
     planned = np.empty((rows, 6))
     commanded = np.empty((rows, robot.n_legs, 3))
     contact = np.empty((rows, robot.n_legs), dtype=np.bool_)
+    margin = np.empty(rows)
     state = planner.state
     rec.place(state.body, state.angles, SETTLE_TIME)
-    planned[0], commanded[0], contact[0] = state.body, state.angles, state.contact
+    planned[0], commanded[0], contact[0], margin[0] = (state.body, state.angles, state.contact,
+                                                       state.margin)
     for k in range(1, rows):
         if sense:
             x, y, _, _, _, yaw = rec.measured_pose()
@@ -160,6 +162,6 @@ def closed_loop(robot: Robot, commands: Any, dt: float = 0.01, *, servo: Any = "
         state = planner.step(c[k - 1] if fresh[k - 1] else None,
                              contacts=rec.measured_contacts() if sense else None)
         planned[k] = _planned_step(before, state.body, planned[k - 1])
-        commanded[k], contact[k] = state.angles, state.contact
+        commanded[k], contact[k], margin[k] = state.angles, state.contact, state.margin
         rec.tick(state.angles)
-    return _result(rec, planned, commanded, contact)
+    return _result(rec, planned, commanded, contact, margin)
