@@ -42,8 +42,8 @@ def _result(rec: Recorder, planned_body: np.ndarray, commanded: np.ndarray,
     s = rec.scene
     t = np.arange(planned_body.shape[0]) * rec.dt
     return PhysicsRun(t, planned_body, rec.body, commanded, rec.angles, planned_contact,
-                      rec.contact, rec.slip, rec.peak_torque, rec.stall_time, rec.fell, margin, rec.qpos,
-                      s.servo.stall, s.servo.speed, rec.dt)
+                      rec.contact, rec.slip, rec.peak_torque, rec.stall_time, rec.fell, margin,
+                      rec.qpos, s.servo.stall, s.servo.speed, rec.dt)
 
 
 def open_loop(robot: Robot, trajectory: Trajectory, *, servo: Any = "DS3218",
