@@ -101,7 +101,8 @@ def _planned_step(before: np.ndarray, after: np.ndarray, path: np.ndarray) -> np
 
 def closed_loop(robot: Robot, commands: Any, dt: float = 0.01, *, servo: Any = "DS3218",
                 terrain: Terrain | None = None, friction: float = 0.9,
-                received: Any = None, sense: bool = True, **options: Any) -> PhysicsRun:
+                received: Any = None, contacts: bool = True, reanchor: bool = True,
+                **options: Any) -> PhysicsRun:
     """Tick a :class:`~pentapod_kin.gait.Planner` against the simulator.
 
     Parameters
@@ -116,9 +117,11 @@ def closed_loop(robot: Robot, commands: Any, dt: float = 0.01, *, servo: Any = "
     received : array-like of bool, shape (T,), optional
         Which ticks' commands arrived (``Planner.step(None)`` on the others:
         the command watchdog). All by default.
-    sense : bool, default True
-        Feed the measured contacts and body pose back to the planner; False
-        plans as if open loop, tick by tick.
+    contacts : bool, default True
+        Give the planner the measured foot contacts (foot switches).
+    reanchor : bool, default True
+        Re-anchor the planner on the measured ``x, y, yaw`` each tick. With
+        both False the planner plans as if open loop, tick by tick.
     **options
         Keyword arguments of :class:`~pentapod_kin.gait.Planner`
         (``params``, ``disabled_legs``, the option fields).
@@ -155,12 +158,12 @@ def closed_loop(robot: Robot, commands: Any, dt: float = 0.01, *, servo: Any = "
     planned[0], commanded[0], contact[0], margin[0] = (state.body, state.angles, state.contact,
                                                        state.margin)
     for k in range(1, rows):
-        if sense:
+        if reanchor:
             x, y, _, _, _, yaw = rec.measured_pose()
             planner.reanchor(x, y, yaw)
         before = planner.state.body
         state = planner.step(c[k - 1] if fresh[k - 1] else None,
-                             contacts=rec.measured_contacts() if sense else None)
+                             contacts=rec.measured_contacts() if contacts else None)
         planned[k] = _planned_step(before, state.body, planned[k - 1])
         commanded[k], contact[k], margin[k] = state.angles, state.contact, state.margin
         rec.tick(state.angles)

@@ -9,8 +9,11 @@ shapes, joint axes and limits), so URDF, MJCF and physics agree. Added here:
 - the contact settings, pinned: an elliptic friction cone with ``impratio``
   10 (MuJoCo's default pyramidal cone lets feet creep under tangential load;
   the elliptic cone with impratio about 10 roughly halves the slip), one
-  sliding ``friction`` coefficient on every geom, the ``implicitfast``
-  integrator at a 1 ms step;
+  sliding ``friction`` coefficient on every geom, a contact time constant
+  ``contact_time`` of 10 ms (``solref``; MuJoCo's default 20 ms lets a
+  standing foot sink 0.67 mm and creep: 10 ms gives 0.27 mm, a rubber foot
+  tip's 11 kN/m under a fifth of the robot's weight, and about half the
+  slip; see :doc:`physics`), the ``implicitfast`` integrator at a 1 ms step;
 - the ground from :mod:`pentapod_kin.terrain`: :func:`~pentapod_kin.terrain.flat`
   and :func:`~pentapod_kin.terrain.incline` as a plane, a
   :func:`~pentapod_kin.terrain.heightfield` (and so
@@ -28,16 +31,19 @@ from typing import Any
 import numpy as np
 
 from .._arrays import check_robot
-from .._scalars import positive
+from .._scalars import positive, real
 from ..models import mass, to_mjcf
 from ..robot import Robot
 from ..terrain import Terrain, _Flat, _Heightfield, _Incline
 from .servo_model import ServoModel, servo_model
 
-__all__ = ["CONTACT", "Scene", "build_scene"]
+__all__ = ["CONTACT", "CONTACT_TIME", "Scene", "build_scene"]
 
 #: The pinned contact settings (MuJoCo ``<option>`` attributes).
 CONTACT = {"cone": "elliptic", "impratio": "10", "integrator": "implicitfast"}
+
+#: Contact time constant (MuJoCo ``solref``, critically damped), seconds.
+CONTACT_TIME = 0.01
 
 #: Physics time step, seconds.
 TIMESTEP = 0.001
@@ -119,7 +125,7 @@ def _ground(world: ET.Element, terrain: Terrain | None) -> None:
 
 
 def _scene_xml(robot: Robot, model: ServoModel, terrain: Terrain | None,
-               friction: float) -> str:
+               friction: float, contact_time: float) -> str:
     root = ET.fromstring(to_mjcf(robot, servo=model.servo))
     root.insert(1, ET.Element("option", timestep=str(TIMESTEP), **CONTACT))
     world = root.find("worldbody")
@@ -127,6 +133,7 @@ def _scene_xml(robot: Robot, model: ServoModel, terrain: Terrain | None,
     _ground(world, terrain)
     for geom in root.iter("geom"):
         geom.set("friction", f"{friction:.17g} 0.005 0.0001")
+        geom.set("solref", f"{contact_time:.17g} 1")
     actuators = ET.SubElement(root, "actuator")
     for joint in root.iter("joint"):
         joint.set("damping", f"{model.damping:.17g}")
@@ -139,7 +146,7 @@ def _scene_xml(robot: Robot, model: ServoModel, terrain: Terrain | None,
 
 
 def build_scene(robot: Robot, servo: Any = "DS3218", *, terrain: Terrain | None = None,
-                friction: float = 0.9) -> Scene:
+                friction: float = 0.9, contact_time: float = CONTACT_TIME) -> Scene:
     """Compile the robot, its servos and the ground into a MuJoCo scene.
 
     Parameters
@@ -153,6 +160,8 @@ def build_scene(robot: Robot, servo: Any = "DS3218", *, terrain: Terrain | None 
         :mod:`pentapod_kin.terrain` (flat, incline, heightfield, random_blocks).
     friction : float, default 0.9
         Sliding friction coefficient of every geom (feet and ground alike).
+    contact_time : float, default 0.01
+        Contact time constant, seconds (at least two physics steps).
 
     Returns
     -------
@@ -161,8 +170,8 @@ def build_scene(robot: Robot, servo: Any = "DS3218", *, terrain: Terrain | None 
     Raises
     ------
     ValueError
-        If ``friction`` is not positive or ``terrain`` is not one the physics
-        can build.
+        If ``friction`` is not positive, ``contact_time`` under two physics
+        steps, or ``terrain`` not one the physics can build.
     TypeError
         If ``robot`` is not a Robot or ``servo`` not a servo.
     """
@@ -171,7 +180,9 @@ def build_scene(robot: Robot, servo: Any = "DS3218", *, terrain: Terrain | None 
     robot = check_robot(robot)
     model = servo if isinstance(servo, ServoModel) else servo_model(servo)
     friction = positive(friction, "friction")
-    mj = mujoco.MjModel.from_xml_string(_scene_xml(robot, model, terrain, friction))
+    contact_time = real(contact_time, "contact_time", low=2 * TIMESTEP)
+    mj = mujoco.MjModel.from_xml_string(_scene_xml(robot, model, terrain, friction,
+                                                   contact_time))
     feet = np.array([mujoco.mj_name2id(mj, mujoco.mjtObj.mjOBJ_GEOM, f"leg{i}_foot")
                      for i in range(robot.n_legs)])
     ground = frozenset(g for g in range(mj.ngeom)
