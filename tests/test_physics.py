@@ -212,3 +212,43 @@ def test_a_too_weak_servo_fails_the_checks(physics):
     s, failures = _check(run, "SG90 heading-000")
     assert failures, "an SG90-class servo must not qualify"
     assert any(f.startswith(("fell", "stall", "stance_tracking", "max_roll")) for f in failures)
+
+
+JSON_KEYS = {"planned_distance_m", "achieved_distance_m", "planned_turn_deg", "achieved_turn_deg",
+             "heading_error_deg", "lateral_drift_m", "max_roll_pitch_deg", "fell", "slip_max_mm",
+             "slip_median_mm", "stance_tracking_error_deg", "stall_time_stance_s",
+             "overspeed_tick_share"}
+
+
+def test_cli_json_prints_one_object_with_the_keys(physics, capsys):
+    from pentapod_kin.cli import main
+
+    assert main(["physics", "--vx", "0.1", "--seconds", "1", "--json"]) == 0
+    out = json.loads(capsys.readouterr().out)
+    assert JSON_KEYS <= set(out)
+    assert out["fell"] is False and 0 <= out["overspeed_tick_share"] <= 1
+    assert 0.05 < out["planned_distance_m"] < 0.11
+
+
+@pytest.mark.parametrize("argv", [["--servo", "XYZ"], ["--seconds", "-1"], ["--friction", "0"],
+                                  ["--out", "run.png"], ["--disabled-legs", "9"]])
+def test_cli_bad_input_is_one_line_and_status_2(physics, capsys, argv):
+    from pentapod_kin.cli import main
+
+    assert main(["physics", "--seconds", "0.2", *argv]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and err.startswith("pentapod-kin: error:")
+
+
+def test_cli_renders_a_gif(physics, tmp_path):
+    import subprocess
+    import sys
+
+    env = {**os.environ, "MUJOCO_GL": "osmesa"}
+    run = subprocess.run([sys.executable, "-m", "pentapod_kin", "physics", "--seconds", "0.5",
+                          "--out", "run.gif"], cwd=tmp_path, env=env, capture_output=True,
+                         text=True, timeout=120, check=False)
+    assert run.returncode == 0, run.stderr[-2000:]
+    gif = tmp_path / "run.gif"
+    assert gif.read_bytes()[:4] == b"GIF8" and gif.stat().st_size > 10_000
+    assert "rendering [" in run.stderr
