@@ -18,7 +18,9 @@ from __future__ import annotations
 import math
 
 import numpy as np
+from numba import njit
 
+from .._core._config import JIT
 from ..models import from_joint_positions, to_joint_positions
 from .scene import TIMESTEP, Scene
 
@@ -43,6 +45,57 @@ def _quat(pose: np.ndarray) -> np.ndarray:
                               math.cos(y), math.sin(y))
     return np.array([cr * cp * cy + sr * sp * sy, sr * cp * cy - cr * sp * sy,
                      cr * sp * cy + sr * cp * sy, cr * cp * sy - sr * sp * cy])
+
+
+@njit(**JIT)
+def _servo_load(force, stall, step, peak, at_stall):  # pragma: no cover
+    """Keep each servo's peak ``|torque|`` and add ``step`` to its time at ``stall``."""
+    for j in range(force.size):
+        f = abs(force[j])
+        peak[j] = max(peak[j], f)
+        if f >= stall:
+            at_stall[j] += step
+
+
+@njit(**JIT)
+def _foot_contacts(g1, g2, frame, geom_xpos, cvel, subtree_com, is_ground, leg_of_geom,
+                   foot_geoms, foot_body, root, radius, step, slip, seen):  # pragma: no cover
+    """Mark the feet touching the ground, add their slip; True if anything else touches it.
+
+    Per foot (its first contact): the sphere's point at the contact, ``centre -
+    radius * normal`` (normal from the ground to the foot), its velocity from
+    the body's spatial velocity (``cvel``, about the subtree's centre of mass),
+    the part along the ground times ``step`` added to ``slip``.
+    """
+    fell = False
+    for c in range(g1.size):
+        ground1, ground2 = is_ground[g1[c]], is_ground[g2[c]]
+        if ground1 == ground2:
+            continue
+        other = g2[c] if ground1 else g1[c]
+        leg = leg_of_geom[other]
+        if leg < 0:
+            fell = True
+            continue
+        if seen[leg]:
+            continue
+        seen[leg] = True
+        sign = 1.0 if ground1 else -1.0
+        n0, n1, n2 = sign * frame[c, 0], sign * frame[c, 1], sign * frame[c, 2]
+        b = foot_body[leg]
+        centre = geom_xpos[foot_geoms[leg]]
+        com = subtree_com[root[b]]
+        r0 = centre[0] - radius * n0 - com[0]
+        r1 = centre[1] - radius * n1 - com[1]
+        r2 = centre[2] - radius * n2 - com[2]
+        w0, w1, w2 = cvel[b, 0], cvel[b, 1], cvel[b, 2]
+        v0 = cvel[b, 3] + w1 * r2 - w2 * r1
+        v1 = cvel[b, 4] + w2 * r0 - w0 * r2
+        v2 = cvel[b, 5] + w0 * r1 - w1 * r0
+        along = v0 * n0 + v1 * n1 + v2 * n2
+        t0, t1, t2 = v0 - along * n0, v1 - along * n1, v2 - along * n2
+        slip[leg] += math.sqrt(t0 * t0 + t1 * t1 + t2 * t2) * step
+    return fell
 
 
 class Recorder:
@@ -79,7 +132,8 @@ class Recorder:
         self._leg_of_geom[s.foot_geoms] = np.arange(n)
         self._is_ground = np.zeros(m.ngeom, dtype=np.bool_)
         self._is_ground[list(s.ground_geoms)] = True
-        self._velocity = np.zeros(6)
+        self._foot_body = m.geom_bodyid[s.foot_geoms]
+        self._root = m.body_rootid
         self.row = 0
 
     def place(self, pose: np.ndarray, angles: np.ndarray, settle: float) -> None:
@@ -110,39 +164,29 @@ class Recorder:
         k = self.row + 1
         d.ctrl[:] = to_joint_positions(s.robot, angles)
         stall = STALL_FRACTION * s.servo.stall
-        n = s.robot.n_legs
+        peak, at_stall = self.peak_torque[k].reshape(-1), self.stall_time[k].reshape(-1)
         for _ in range(self.substeps):
             mj.mj_step(s.model, d)
-            force = np.abs(d.actuator_force).reshape(n, 3)
-            np.maximum(self.peak_torque[k], force, out=self.peak_torque[k])
-            self.stall_time[k] += (force >= stall) * TIMESTEP
+            _servo_load(d.actuator_force, stall, TIMESTEP, peak, at_stall)
             self.contact[k] = self._contacts(k)
         self._record(k)
 
     def _contacts(self, k: int) -> np.ndarray:
-        """Feet on the ground now; adds their slip this physics step and notes any other touch."""
-        s, d, mj = self.scene, self.scene.data, self._mujoco
+        """Feet on the ground now; adds their slip this physics step and notes any other touch.
+
+        MuJoCo's contacts, ``geom_xpos`` and ``cvel`` after a step all hold the
+        state the step started from, so they agree with each other.
+        """
+        s, d = self.scene, self.scene.data
         seen = np.zeros(s.robot.n_legs, dtype=np.bool_)
         if d.ncon == 0:
             return seen
-        g1, g2 = d.contact.geom1, d.contact.geom2
-        ground1, ground2 = self._is_ground[g1], self._is_ground[g2]
-        touch = np.flatnonzero(ground1 ^ ground2)
-        for c in touch:
-            other = g2[c] if ground1[c] else g1[c]
-            leg = self._leg_of_geom[other]
-            if leg < 0:
-                self.fell[k] = True
-                continue
-            if seen[leg]:
-                continue
-            seen[leg] = True
-            normal = d.contact.frame[c, :3] * (1.0 if ground1[c] else -1.0)  # ground to foot
-            mj.mj_objectVelocity(s.model, d, mj.mjtObj.mjOBJ_GEOM, other, self._velocity, 0)
-            spin, v = self._velocity[:3], self._velocity[3:]
-            v_point = v + np.cross(spin, -s.foot_radius * normal)
-            tangential = v_point - (v_point @ normal) * normal
-            self.slip[k, leg] += math.sqrt(tangential @ tangential) * TIMESTEP
+        contact = d.contact
+        if _foot_contacts(contact.geom1, contact.geom2, contact.frame, d.geom_xpos, d.cvel,
+                          d.subtree_com, self._is_ground, self._leg_of_geom, s.foot_geoms,
+                          self._foot_body, self._root, s.foot_radius, TIMESTEP, self.slip[k],
+                          seen):
+            self.fell[k] = True
         return seen
 
     def _record(self, k: int) -> None:

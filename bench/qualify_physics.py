@@ -1,0 +1,61 @@
+"""The report's qualification in physics, every case at full length, per servo class.
+
+Every :data:`pentapod_kin.physics.qualification.CASES` case (12 headings 30 deg
+apart for 1 m at 0.1 m/s, turning 90 deg both ways, the 10% incline, 20 mm
+blocks closed loop with the kinematic terrain test's maneuver and its time
+against flat ground, each single disabled leg crawling, the watchdog stop),
+closed loop on the default robot, for DS3218, MG996R and SG90-class servos.
+Prints one Markdown table row per case (a few minutes a servo)::
+
+    python bench/qualify_physics.py [SERVO ...]
+"""
+
+import sys
+
+import numpy as np
+
+from pentapod_kin.physics.qualification import CASES, run_case
+
+COLUMNS = ("case", "planned", "achieved", "heading err deg", "roll/pitch deg",
+           "slip max/median mm", "tracking deg", "peak torque N m", "stall stance s",
+           "overspeed share", "result")
+
+
+def progress(run):
+    """Horizontal path of the body centre plus body radius times the angle turned, metres."""
+    path = np.hypot(*np.diff(run.body[:, :2], axis=0).T).sum()
+    return path + 0.1 * np.abs(np.diff(np.unwrap(run.body[:, 5]))).sum()
+
+
+def row(name, run):
+    s = run.summary()
+    turning = abs(s["planned_turn_deg"]) > 30 and s["planned_distance_m"] < 0.05
+    planned = (f"{s['planned_turn_deg']:.0f} deg" if turning
+               else f"{s['planned_distance_m']:.3f} m")
+    achieved = (f"{s['achieved_turn_deg']:.0f} deg" if turning
+                else f"{s['achieved_distance_m']:.3f} m")
+    heading = "-" if s["heading_error_deg"] is None else f"{s['heading_error_deg']:.1f}"
+    failures = run.failures()
+    cells = (name, planned, achieved, heading, f"{s['max_roll_pitch_deg']:.2f}",
+             f"{s['slip_max_mm']:.1f} / {s['slip_median_mm']:.1f}",
+             f"{s['stance_tracking_error_deg']:.2f}", f"{s['peak_torque_nm']:.2f}",
+             f"{s['stall_time_stance_s']:.3f}", f"{s['overspeed_tick_share']:.2f}",
+             "pass" if not failures else "FAIL: " + ", ".join(failures))
+    return "| " + " | ".join(cells) + " |"
+
+
+def main(servos):
+    for servo in servos:
+        print(f"\n{servo}\n\n| " + " | ".join(COLUMNS) + " |\n|" + "---|" * len(COLUMNS))
+        for name in CASES:
+            run = run_case(name, servo)
+            print(row(name, run), flush=True)
+            if name == "blocks-20mm":
+                flat = run_case(CASES[name].__class__(name, CASES[name].segments,
+                                                      CASES[name].seconds), servo)
+                print(f"|  blocks time against flat ground: {progress(flat) / progress(run):.2f}"
+                      " (the rule: at most 1.25) |", flush=True)
+
+
+if __name__ == "__main__":
+    main(sys.argv[1:] or ["DS3218", "MG996R", "SG90"])
