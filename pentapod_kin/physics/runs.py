@@ -28,7 +28,7 @@ from ..gait.simulate import _as_commands
 from ..robot import Robot
 from ..terrain import Terrain
 from .results import PhysicsRun
-from .scene import build_scene
+from .scene import CONTACT_TIME, build_scene
 from .simulation import Recorder
 
 __all__ = ["closed_loop", "open_loop"]
@@ -47,7 +47,8 @@ def _result(rec: Recorder, planned_body: np.ndarray, commanded: np.ndarray,
 
 
 def open_loop(robot: Robot, trajectory: Trajectory, *, servo: Any = "DS3218",
-              terrain: Terrain | None = None, friction: float = 0.9) -> PhysicsRun:
+              terrain: Terrain | None = None, friction: float = 0.9,
+              contact_time: float = CONTACT_TIME) -> PhysicsRun:
     """Replay a planned walk's joint angles through the simulated servos.
 
     Parameters
@@ -63,6 +64,8 @@ def open_loop(robot: Robot, trajectory: Trajectory, *, servo: Any = "DS3218",
         The ground the walk was planned on (flat at ``z = 0`` by default).
     friction : float, default 0.9
         Sliding friction coefficient.
+    contact_time : float, default 0.01
+        Contact time constant, seconds (see :func:`~pentapod_kin.physics.build_scene`).
 
     Returns
     -------
@@ -78,8 +81,8 @@ def open_loop(robot: Robot, trajectory: Trajectory, *, servo: Any = "DS3218",
     if not isinstance(trajectory, Trajectory):
         raise TypeError(f"trajectory must be a Trajectory, got {type(trajectory).__name__}")
     dt = float(trajectory.t[1] - trajectory.t[0])
-    rec = Recorder(build_scene(robot, servo, terrain=terrain, friction=friction),
-                   trajectory.t.size - 1, dt)
+    rec = Recorder(build_scene(robot, servo, terrain=terrain, friction=friction,
+                               contact_time=contact_time), trajectory.t.size - 1, dt)
     rec.place(trajectory.body[0], trajectory.angles[0], SETTLE_TIME)
     for k in range(1, trajectory.t.size):
         rec.tick(trajectory.angles[k])
@@ -101,8 +104,8 @@ def _planned_step(before: np.ndarray, after: np.ndarray, path: np.ndarray) -> np
 
 def closed_loop(robot: Robot, commands: Any, dt: float = 0.01, *, servo: Any = "DS3218",
                 terrain: Terrain | None = None, friction: float = 0.9,
-                received: Any = None, contacts: bool = True, reanchor: bool = True,
-                **options: Any) -> PhysicsRun:
+                contact_time: float = CONTACT_TIME, received: Any = None,
+                contacts: bool = True, reanchor: bool = True, **options: Any) -> PhysicsRun:
     """Tick a :class:`~pentapod_kin.gait.Planner` against the simulator.
 
     Parameters
@@ -112,7 +115,7 @@ def closed_loop(robot: Robot, commands: Any, dt: float = 0.01, *, servo: Any = "
         ``(vx, vy, wz)`` in the body frame for each tick.
     dt : float, default 0.01
         Control tick, seconds (a whole number of 1 ms physics steps).
-    servo, terrain, friction
+    servo, terrain, friction, contact_time
         As :func:`open_loop`.
     received : array-like of bool, shape (T,), optional
         Which ticks' commands arrived (``Planner.step(None)`` on the others:
@@ -146,8 +149,8 @@ def closed_loop(robot: Robot, commands: Any, dt: float = 0.01, *, servo: Any = "
                          f"of shape {fresh.shape}")
     dt = positive(dt, "dt")
     planner = Planner(robot, dt, terrain=terrain, **options)
-    rec = Recorder(build_scene(robot, servo, terrain=terrain, friction=friction),
-                   c.shape[0], dt)
+    rec = Recorder(build_scene(robot, servo, terrain=terrain, friction=friction,
+                               contact_time=contact_time), c.shape[0], dt)
     rows = c.shape[0] + 1
     planned = np.empty((rows, 6))
     commanded = np.empty((rows, robot.n_legs, 3))
