@@ -194,14 +194,29 @@ def robot_radius():
     return pk.Robot().body_radius
 
 
-@pytest.mark.parametrize("name", ["blocks-20mm", "crawl-leg0"])
-@pytest.mark.xfail(reason="does not qualify in physics yet: blocks slip over 10 mm; the "
-                          "four-legged crawl sags over 5 deg and a tibia grazes the ground "
-                          "(docs/physics.md)", strict=True)
-def test_rough_ground_and_the_crawl_do_not_qualify_yet(physics, name):
+def test_blocks_up_to_20mm_qualify_for_the_first_seconds(physics):
     from pentapod_kin.physics.qualification import run_case
 
-    _, failures = _check(run_case(name, seconds=SHORT), name)
+    _, failures = _check(run_case("blocks-20mm", seconds=SHORT), "blocks-20mm, 3 s")
+    assert failures == []
+
+
+@pytest.mark.xfail(reason="the full blocks maneuver closed loop: slip over 10 mm, and the "
+                          "planner's contact sensing stops the walk after 7 s (docs/physics.md)",
+                   strict=True)
+def test_the_full_blocks_maneuver_qualifies(physics):
+    from pentapod_kin.physics.qualification import run_case
+
+    _, failures = _check(run_case("blocks-20mm"), "blocks-20mm")
+    assert failures == []
+
+
+@pytest.mark.xfail(reason="the four-legged crawl's 5 mm static margin is too thin under "
+                          "dynamics: it tilts over 5 deg and slips (docs/physics.md)", strict=True)
+def test_the_crawl_qualifies(physics):
+    from pentapod_kin.physics.qualification import run_case
+
+    _, failures = _check(run_case("crawl-leg0", seconds=SHORT), "crawl-leg0")
     assert failures == []
 
 
