@@ -72,7 +72,7 @@ def _heading(deg: int) -> Case:
 
 
 def _cases() -> dict[str, Case]:
-    turn = 0.5 * math.pi / TURN_RATE + 0.5  # and the start-up
+    turn = 0.5 * math.pi / TURN_RATE + 1.0  # and the start-up
     slope = _terrain.incline(0.10)
     cases = [_heading(d) for d in range(0, 360, 30)]
     cases += [Case("turn-left-90", ((1.0, (0.0, 0.0, TURN_RATE)),), turn),
