@@ -15,19 +15,10 @@ import numpy as np
 
 from ._scalars import leg_indices
 
-__all__ = ["DEFAULT_SERVO", "SPEED_ROOM", "default_joint_limits", "default_stance",
-           "neutral_reach_at"]
+__all__ = ["DEFAULT_SERVO_SPEED", "default_joint_limits", "default_stance", "neutral_reach_at"]
 
-#: The default robot's servo: the catalogue's DS3218, the class the design analysis shows
-#: can carry it (its peak joint torque of 1.12 N m is 60% of the DS3218's stall torque and
-#: above the MG996R's).
-DEFAULT_SERVO = "DS3218"
-
-#: The default ``servo_speed`` as a share of the servo's rated no-load speed. A servo's
-#: speed falls with its load along the back-EMF line ``speed (1 - torque / stall)``, so
-#: planning at 80% of the rated speed leaves room for a joint loaded to 20% of stall (a swing
-#: leg's inertia and weight) to keep up.
-SPEED_ROOM = 0.8
+#: Servo speed of a typical hobby servo: 0.15 s per 60 degrees, in rad/s.
+DEFAULT_SERVO_SPEED = (math.pi / 3.0) / 0.15
 
 #: Femur (phi) and knee (alpha) limits of the default robot, radians. phi = pi
 #: is the femur in line with the coxa; phi = pi/2 is the femur straight up.

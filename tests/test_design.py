@@ -206,8 +206,8 @@ def test_stride_has_the_layouts_symmetry():
 
 #: The default robot's sustained speed per heading (degrees: m/s), as printed by
 #: examples/speed_table.py (the README's speed table), swings vertical while low.
-SPEED_TABLE = {0: 0.152, 30: 0.147, 60: 0.148, 90: 0.164, 120: 0.149, 150: 0.159,
-               180: 0.150, 210: 0.150, 240: 0.149, 270: 0.147, 300: 0.163, 330: 0.148}
+SPEED_TABLE = {0: 0.196, 30: 0.184, 60: 0.196, 90: 0.195, 120: 0.199, 150: 0.211,
+               180: 0.193, 210: 0.193, 240: 0.186, 270: 0.191, 300: 0.206, 330: 0.190}
 
 
 def equivalent_heading(degrees):
