@@ -17,7 +17,7 @@ import pytest
 import pentapod_kin as pk
 from pentapod_kin import terrain
 from pentapod_kin.gait import Planner, simulate
-from pentapod_kin.physics import servo_model
+from pentapod_kin.physics import rated_step_time, servo_model
 
 IN_CI = os.environ.get("CI") == "true"
 
@@ -70,7 +70,7 @@ def test_a_20_degree_step_settles_within_1_3_rated_times_without_overshoot(mujoc
     model = servo_model(name)
     step = math.radians(20.0)
     t, q = _step(mujoco, model, step)
-    ratio = _settling_time(t, q, step) / (step / model.speed)
+    ratio = _settling_time(t, q, step) / rated_step_time(model, step)
     print(f"{name}: settles in {ratio:.2f} rated times, overshoot {(q.max() / step - 1):.2%}")
     assert ratio <= 1.3
     assert q.max() <= step * 1.01
