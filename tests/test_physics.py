@@ -147,7 +147,7 @@ def test_open_loop_replays_the_plan_and_shows_the_servo_speed_gap(physics):
     assert s["overspeed_tick_share"] > 0.3
 
 
-def test_reanchor_moves_the_plan_rigidly_and_keeps_the_walk(physics):
+def test_reanchor_moves_the_plan_rigidly_and_keeps_the_walk():
     a, b = Planner(pk.Robot(), 0.01), Planner(pk.Robot(), 0.01)
     for _ in range(30):
         a.step((0.1, 0.0, 0.0))
