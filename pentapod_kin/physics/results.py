@@ -115,7 +115,8 @@ class PhysicsRun:
         phases), ``stance_tracking_error_deg`` (max over planned stance ticks
         and joints), ``stall_time_stance_s`` and ``stall_time_swing_s`` (the
         worst joint's total time at its stall limit while its leg is in
-        planned stance, in swing), ``peak_torque_nm``, ``min_margin_m`` (the
+        planned stance, in swing), ``peak_torque_nm`` (and ``_stance_nm``,
+        ``_swing_nm``: the legs in planned stance, in swing), ``min_margin_m`` (the
         planner's smallest stability margin), ``duration_s`` and
         ``overspeed_tick_share`` (fraction of ticks with any joint commanded
         above the rated speed).
@@ -148,6 +149,8 @@ class PhysicsRun:
             "stall_time_stance_s": float(np.where(stance, self.stall_time, 0).sum(0).max()),
             "stall_time_swing_s": float(np.where(stance, 0, self.stall_time).sum(0).max()),
             "peak_torque_nm": float(self.peak_torque.max()),
+            "peak_torque_stance_nm": float(np.where(stance, self.peak_torque, 0).max()),
+            "peak_torque_swing_nm": float(np.where(stance, 0, self.peak_torque).max()),
             "min_margin_m": float(self.margin.min()),
             "duration_s": float(self.t[-1]),
             "overspeed_tick_share": float(self.overspeed()[1:].mean()),
