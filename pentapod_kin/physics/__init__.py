@@ -1,8 +1,9 @@
 """The gait in MuJoCo: position servos, pinned contact settings, terrain, open and closed loop.
 
-Needs the ``physics`` extra (``pip install '.[physics]'``: MuJoCo); only the
-servo model (:mod:`~pentapod_kin.physics.servo_model`) is importable without
-it, and the rest imports MuJoCo when first run.
+Needs the ``physics`` extra (``pip install '.[physics]'``: MuJoCo, and Pillow
+for animations). The package imports without it, and the servo model
+(:mod:`~pentapod_kin.physics.servo_model`) works without it; MuJoCo is
+imported when a scene is first built.
 
 - :func:`servo_model`: a catalogue servo as a position loop clipped at its
   stall torque, back-EMF damping and reflected rotor inertia;
