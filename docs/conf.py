@@ -84,7 +84,7 @@ sphinx_gallery_conf = {
     "gallery_dirs": "auto_examples",
     "filename_pattern": FAST_EXAMPLES,
     # speed_table prints a table (minutes of walks); render_model needs MuJoCo (the reference extra)
-    "ignore_pattern": r"(speed_table|render_model)\.py$",
+    "ignore_pattern": r"(speed_table|render_model|slippery_study)\.py$",
     "download_all_examples": False,
     "remove_config_comments": True,
     "matplotlib_animations": False,
