@@ -5,6 +5,7 @@ from __future__ import annotations
 import argparse
 import json
 import math
+from typing import Any
 
 import numpy as np
 
@@ -39,7 +40,7 @@ def add_parser(subparsers: argparse._SubParsersAction,
     return p
 
 
-def _view(run, robot: Robot, terrain) -> None:  # pragma: no cover - needs a display
+def _view(run: Any, robot: Robot, terrain: Any) -> None:  # pragma: no cover - needs a display
     import time
 
     import mujoco

@@ -127,7 +127,7 @@ def _ground(world: ET.Element, terrain: Terrain | None) -> None:
 def _scene_xml(robot: Robot, model: ServoModel, terrain: Terrain | None,
                friction: float, contact_time: float) -> str:
     root = ET.fromstring(to_mjcf(robot, servo=model.servo))
-    root.insert(1, ET.Element("option", timestep=str(TIMESTEP), **CONTACT))
+    root.insert(1, ET.Element("option", {"timestep": str(TIMESTEP), **CONTACT}))
     world = root.find("worldbody")
     assert world is not None  # to_mjcf writes it
     _ground(world, terrain)

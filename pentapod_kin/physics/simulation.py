@@ -48,7 +48,8 @@ def _quat(pose: np.ndarray) -> np.ndarray:
 
 
 @njit(**JIT)
-def _servo_load(force, stall, step, peak, at_stall):  # pragma: no cover
+def _servo_load(force: np.ndarray, stall: float, step: float, peak: np.ndarray,
+                at_stall: np.ndarray) -> None:  # pragma: no cover
     """Keep each servo's peak ``|torque|`` and add ``step`` to its time at ``stall``."""
     for j in range(force.size):
         f = abs(force[j])
@@ -58,8 +59,11 @@ def _servo_load(force, stall, step, peak, at_stall):  # pragma: no cover
 
 
 @njit(**JIT)
-def _foot_contacts(g1, g2, frame, geom_xpos, cvel, subtree_com, is_ground, leg_of_geom,
-                   foot_geoms, foot_body, root, radius, step, slip, seen):  # pragma: no cover
+def _foot_contacts(g1: np.ndarray, g2: np.ndarray, frame: np.ndarray, geom_xpos: np.ndarray,
+                   cvel: np.ndarray, subtree_com: np.ndarray, is_ground: np.ndarray,
+                   leg_of_geom: np.ndarray, foot_geoms: np.ndarray, foot_body: np.ndarray,
+                   root: np.ndarray, radius: float, step: float, slip: np.ndarray,
+                   seen: np.ndarray) -> bool:  # pragma: no cover
     """Mark the feet touching the ground, add their slip; True if anything else touches it.
 
     Per foot (its first contact): the sphere's point at the contact, ``centre -
