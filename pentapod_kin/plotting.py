@@ -7,14 +7,17 @@ shape rule (``(..., n_legs, 3)``, metres); figures show millimetres.
 
 from __future__ import annotations
 
+import math
 from collections.abc import Mapping
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
+from ._scalars import positive, real
 from .frames import rotation
 from .gait import convex_hull
 from .kinematics import in_workspace, inverse, leg_points
+from .limits import MAX_ANIMATION_FRAMES, MAX_FPS, MAX_GRID_POINTS, MIN_FPS
 from .robot import Robot
 
 if TYPE_CHECKING:
@@ -53,6 +56,23 @@ def leg_colors(n_legs: int) -> list[Any]:
     return [cmap(i % 10) for i in range(n_legs)]
 
 
+def _workspace_resolution(robot: Robot, resolution: Any, span: float) -> float:
+    """``resolution`` checked: positive, and its grids within ``MAX_GRID_POINTS``.
+
+    The ground slice evaluates every leg at each point of a square grid of
+    side ``2 span``; the side view a grid of half the step over the leg's reach.
+    """
+    step = positive(resolution, "resolution")
+    reach = robot.coxa + robot.femur + robot.tibia
+    top = (2 * span / step + 2) ** 2 * robot.n_legs
+    side = (reach + 0.04) * (robot.femur * 2 + robot.tibia + 0.06) / (step / 2) ** 2 * robot.n_legs
+    if max(top, side) > MAX_GRID_POINTS:
+        finest = step * math.sqrt(max(top, side) / MAX_GRID_POINTS)
+        raise ValueError(f"resolution must be at least {finest:.2g} m for this robot (at most "
+                         f"{MAX_GRID_POINTS} grid points, each leg counted), got {step:g}")
+    return step
+
+
 def plot_workspace(robot: Robot, resolution: float = 0.002, height: float | None = None) -> Figure:
     """Top and side views of each leg's reachable region.
 
@@ -72,12 +92,19 @@ def plot_workspace(robot: Robot, resolution: float = 0.002, height: float | None
         body, the hips, the legs in their neutral pose and the neutral feet.
         Right: leg 0's vertical plane through its mount direction, with the
         ground line and the standing leg.
+
+    Raises
+    ------
+    ValueError
+        If ``resolution`` is not positive, or so fine that a grid would hold
+        more than :data:`~pentapod_kin.limits.MAX_GRID_POINTS` points.
     """
-    plt = _pyplot()
-    h = robot.stand_height if height is None else float(height)
+    h = robot.stand_height if height is None else real(height, "height")
     n = robot.n_legs
-    colors = leg_colors(n)
     span = np.abs(robot.hip_positions[:, :2]).max() + robot.coxa + robot.femur + robot.tibia
+    resolution = _workspace_resolution(robot, resolution, span)
+    plt = _pyplot()
+    colors = leg_colors(n)
     axis = np.arange(-span, span + resolution, resolution)
     gx, gy = np.meshgrid(axis, axis, indexing="xy")
     ground = np.stack([gx, gy, np.full_like(gx, -h)], -1)
@@ -250,13 +277,23 @@ def animate_walk(
         far, the support polygon of the stance feet (dashed) and the centre of
         mass projected on the ground (a cross, red when outside). Save it
         with ``anim.save("walk.gif", writer="pillow")``.
-    """
-    plt = _pyplot()
-    from matplotlib.animation import FuncAnimation
 
+    Raises
+    ------
+    ValueError
+        If ``fps`` is outside ``[MIN_FPS, MAX_FPS]`` or the animation would have
+        more than ``MAX_ANIMATION_FRAMES`` frames (see :mod:`pentapod_kin.limits`).
+    """
+    fps = real(fps, "fps", low=MIN_FPS, high=MAX_FPS)
     dt = float(traj.t[1] - traj.t[0]) if traj.t.size > 1 else 1.0 / fps
     stride = max(1, int(round(1.0 / (fps * dt))))
     rows = np.arange(0, traj.t.size, stride)
+    if rows.size > MAX_ANIMATION_FRAMES:
+        raise ValueError(f"an animation has at most {MAX_ANIMATION_FRAMES} frames; this walk at "
+                         f"fps {fps:g} has {rows.size}")
+    plt = _pyplot()
+    from matplotlib.animation import FuncAnimation
+
     world = world_leg_points(robot, traj.body[rows], traj.angles[rows]) * _MM
     rot = rotation(traj.body[rows])
     ring = np.linspace(0, 2 * np.pi, 41)

@@ -31,16 +31,13 @@ from ._robot_defaults import (
     default_stance,
     neutral_reach_at,
 )
-from ._scalars import integer, positive
+from ._scalars import integer, positive, received
+from .limits import MAX_LEGS
 
 __all__ = ["JOINT_NAMES", "Robot", "default_joint_limits"]
 
 #: Names of the three joints of a leg, in the order of the last axis of angles.
 JOINT_NAMES = ("theta", "phi", "alpha")
-
-#: Most legs a robot may have: far beyond any walking robot, and small enough that
-#: deriving a robot's defaults stays quick.
-MAX_LEGS = 64
 
 #: Joint limits may span at most one servo's travel (180 degrees), with this slack.
 _SPAN_TOLERANCE = 1e-12
@@ -65,7 +62,8 @@ _FIELDS = (
 def _check_fields(names) -> None:
     unknown = set(names) - set(_FIELDS)
     if unknown:
-        raise ValueError(f"unknown Robot field(s) {sorted(unknown)}; known: {list(_FIELDS)}")
+        shown = sorted(str(name)[:40] for name in unknown)[:10]  # any keys, cut short
+        raise ValueError(f"unknown Robot field(s) {shown}; known: {list(_FIELDS)}")
 
 
 def _readonly(a: np.ndarray) -> np.ndarray:
@@ -77,8 +75,9 @@ def _readonly(a: np.ndarray) -> np.ndarray:
 def _as_float_array(value: Any, name: str, shape: tuple[int, ...]) -> np.ndarray:
     try:
         a = np.asarray(value, dtype=np.float64)
-    except (TypeError, ValueError) as exc:
-        raise ValueError(f"{name} must be a real array of shape {shape}, got {value!r}") from exc
+    except (TypeError, ValueError, OverflowError) as exc:  # overflow: an integer beyond float
+        raise ValueError(f"{name} must be a real array of shape {shape}, got "
+                         f"{received(value)}") from exc
     if a.shape != shape:
         raise ValueError(f"{name} must have shape {shape}, got shape {a.shape}")
     if not np.all(np.isfinite(a)):

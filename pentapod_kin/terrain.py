@@ -14,7 +14,8 @@ from typing import Any
 
 import numpy as np
 
-from ._scalars import real
+from ._scalars import integer, non_negative, positive, real
+from .limits import MAX_GRID_POINTS
 
 __all__ = ["Terrain", "flat", "heightfield", "incline", "is_flat", "random_blocks"]
 
@@ -181,8 +182,20 @@ def random_blocks(
     -------
     terrain : callable ``height(x, y) -> z``
         A :func:`heightfield`.
+
+    Raises
+    ------
+    ValueError
+        If an option is not finite, out of range, or the grid would hold more
+        than :data:`~pentapod_kin.limits.MAX_GRID_POINTS` cells.
     """
-    rng = np.random.default_rng(seed)
+    max_height = non_negative(max_height, "max_height")
+    cell, extent = positive(cell, "cell"), positive(extent, "extent")
+    fill = real(fill, "fill", low=0.0, high=1.0)
     n = int(math.ceil(2 * extent / cell))
+    if n * n > MAX_GRID_POINTS:
+        raise ValueError(f"extent / cell must give at most {MAX_GRID_POINTS} cells, got "
+                         f"{extent:g} / {cell:g}: {n} x {n}")
+    rng = np.random.default_rng(integer(seed, "seed", low=0))
     heights = rng.uniform(0.0, max_height, size=(n, n)) * (rng.uniform(size=(n, n)) < fill)
     return heightfield(heights, cell, (-extent, -extent))

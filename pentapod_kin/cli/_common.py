@@ -7,12 +7,15 @@ as one line on stderr and exits with :data:`EXIT_USAGE`.
 from __future__ import annotations
 
 import argparse
-import json
 import math
+import os
+import re
 import sys
 from collections.abc import Callable
 from typing import TYPE_CHECKING, Any, NoReturn
 
+from .._jsonfile import read_json
+from .._scalars import integer, real, received
 from ..robot import Robot
 
 if TYPE_CHECKING:
@@ -25,6 +28,7 @@ __all__ = [
     "ProgressBar",
     "add_subcommand",
     "finite_float",
+    "float_in",
     "int_in",
     "load_robot",
     "parse_terrain",
@@ -39,8 +43,22 @@ class CliError(Exception):
     """A user error: reported as one line on stderr, exit status 2."""
 
 
+#: What argparse must read as a value, not an option, after an option that takes
+#: one: any number a user may type, ``-inf``, ``-1e5`` and ``-.5`` included, so
+#: that ``--vx -inf`` is refused as a value just as ``--vx=-inf`` is.
+_NEGATIVE_NUMBER = re.compile(r"^-(\d|\.\d|inf|nan)", re.IGNORECASE)
+
+
 class OneLineErrorParser(argparse.ArgumentParser):
-    """An argument parser whose errors are a :class:`CliError` (one line, not usage + error)."""
+    """An argument parser whose errors are a :class:`CliError` (one line, not usage + error).
+
+    Every argument that starts with ``-`` and then a number (``-1e5``, ``-.5``,
+    ``-inf``, ``-nan``) is read as a value.
+    """
+
+    def __init__(self, *args: Any, **kwargs: Any) -> None:
+        super().__init__(*args, **kwargs)
+        self._negative_number_matcher = _NEGATIVE_NUMBER
 
     def error(self, message: str) -> NoReturn:
         """Raise ``message`` as a :class:`CliError`."""
@@ -74,15 +92,42 @@ def add_subcommand(subparsers: argparse._SubParsersAction, common: argparse.Argu
     return parser
 
 
+def _refusal(exc: ValueError) -> argparse.ArgumentTypeError:
+    """Turn a :mod:`~pentapod_kin._scalars` refusal into argparse's message."""
+    return argparse.ArgumentTypeError(str(exc).removeprefix("value "))
+
+
+def _as_float(text: str) -> float:
+    try:
+        return float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"not a number: {received(text)}") from None
+
+
 def finite_float(text: str) -> float:
     """Parse a finite float (argparse type); NaN and inf are refused."""
     try:
-        value = float(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"not a number: {text!r}") from None
-    if not math.isfinite(value):
-        raise argparse.ArgumentTypeError(f"must be finite, got {text!r}")
-    return value
+        return real(_as_float(text), "value")
+    except ValueError as exc:
+        raise _refusal(exc) from None
+
+
+def float_in(low: float = -math.inf, high: float = math.inf, *, low_open: bool = False,
+             high_open: bool = False) -> Callable[[str], float]:
+    """Return an argparse type that takes a finite float in ``[low, high]``.
+
+    The ends are open where asked, as for :func:`pentapod_kin._scalars.real`;
+    a refusal names the value and the range.
+    """
+
+    def parse(text: str) -> float:
+        try:
+            return real(_as_float(text), "value", low=low, high=high, low_open=low_open,
+                        high_open=high_open)
+        except ValueError as exc:
+            raise _refusal(exc) from None
+
+    return parse
 
 
 def int_in(low: int, high: int) -> Callable[[str], int]:
@@ -91,11 +136,12 @@ def int_in(low: int, high: int) -> Callable[[str], int]:
     def parse(text: str) -> int:
         try:
             value = int(text)
-        except ValueError:
-            raise argparse.ArgumentTypeError(f"not an integer: {text!r}") from None
-        if not low <= value <= high:
-            raise argparse.ArgumentTypeError(f"must be in {low}..{high}, got {value}")
-        return value
+        except ValueError:  # also an integer of more digits than Python converts
+            raise argparse.ArgumentTypeError(f"not an integer: {received(text)}") from None
+        try:
+            return integer(value, "value", low=low, high=high)
+        except ValueError as exc:
+            raise _refusal(exc) from None
 
     return parse
 
@@ -105,12 +151,11 @@ def load_robot(path: str | None) -> Robot:
     if path is None:
         return Robot()
     try:
-        with open(path, encoding="utf-8") as fh:
-            data = json.load(fh)
+        data = read_json(path)
     except OSError as exc:
         raise CliError(f"cannot read robot file {path}: {exc.strerror}") from None
-    except json.JSONDecodeError as exc:
-        raise CliError(f"robot file {path} is not valid JSON: {exc}") from None
+    except ValueError as exc:
+        raise CliError(f"robot file {path} is refused: {exc}") from None
     try:
         return Robot.from_dict(data)
     except (TypeError, ValueError) as exc:
@@ -123,15 +168,15 @@ def parse_terrain(text: str) -> Terrain:
 
     name, _, rest = text.partition(":")
     try:
-        values = [float(v) for v in rest.split(":")] if rest else []
+        values = [finite_float(v) for v in rest.split(":")] if rest else []
         if name == "flat" and not values:
             return terrain.flat()
         if name == "incline" and len(values) in (1, 2):
             return terrain.incline(values[0], math.radians(values[1]) if len(values) > 1 else 0.0)
         if name == "rough" and len(values) <= 1:
             return terrain.random_blocks(max_height=values[0] if values else 0.02)
-    except ValueError as exc:
-        raise argparse.ArgumentTypeError(f"bad terrain {text!r}: {exc}") from None
+    except (ValueError, argparse.ArgumentTypeError) as exc:
+        raise argparse.ArgumentTypeError(f"bad terrain {received(text)}: {exc}") from None
     raise argparse.ArgumentTypeError(
         f"unknown terrain {text!r}; use flat, incline:GRADE[:HEADING_DEG] or rough[:MAX_HEIGHT_M]"
     )
@@ -150,9 +195,21 @@ class ProgressBar:
               end=end, file=sys.stderr, flush=True)
 
 
-def save_figure(fig: Any, path: str) -> None:
-    """Write a matplotlib figure to ``path``; a failure is a :class:`CliError`."""
+def save_figure(fig: Any, path: str) -> str:
+    """Write a matplotlib figure to ``path``; a failure is a :class:`CliError`.
+
+    Returns
+    -------
+    str
+        The file really written: matplotlib adds its default extension
+        (``savefig.format``, ``.png``) to a name that has none.
+    """
+    import matplotlib
+
+    if not os.path.splitext(path)[1]:
+        path = f"{path}.{matplotlib.rcParams['savefig.format']}"
     try:
         fig.savefig(path, dpi=110)
     except (OSError, ValueError) as exc:
         raise CliError(f"cannot write {path}: {exc}") from None
+    return path

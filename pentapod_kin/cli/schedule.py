@@ -8,7 +8,7 @@ import math
 import numpy as np
 
 from ..robot import JOINT_NAMES, Robot
-from ._common import CliError, add_subcommand, finite_float
+from ._common import CliError, add_subcommand, finite_float, float_in
 
 __all__ = ["add_parser", "cmd_schedule"]
 
@@ -21,8 +21,9 @@ def add_parser(subparsers: argparse._SubParsersAction,
     p.add_argument("angles", nargs="*", type=finite_float, metavar="ANGLE",
                    help="theta, phi, alpha of every leg, leg-major, degrees")
     p.add_argument("--pose", choices=["neutral"], help="use a named pose instead of angles")
-    p.add_argument("--tick-us", type=finite_float, default=0.5, help="timer tick, us")
-    p.add_argument("--min-gap-us", type=finite_float, default=0.0,
+    p.add_argument("--tick-us", type=float_in(0.0, low_open=True), default=0.5,
+                   help="timer tick, us")
+    p.add_argument("--min-gap-us", type=float_in(0.0), default=0.0,
                    help="shortest gap between timer-2 interrupts, us")
     return p
 

@@ -4,13 +4,40 @@ from __future__ import annotations
 
 import argparse
 import math
+from collections.abc import Callable
+from typing import TYPE_CHECKING
 
 import numpy as np
 
+from ..limits import (
+    LONG_RUN_TICKS,
+    MAX_ANIMATION_FRAMES,
+    MAX_FPS,
+    MAX_LEGS,
+    MAX_SIM_DT,
+    MIN_FPS,
+    MIN_SIM_DT,
+)
+from ..remote import MAX_WIRE_SPEED, MAX_WIRE_TURN_RATE
 from ..robot import Robot
-from ._common import CliError, ProgressBar, add_subcommand, finite_float, parse_terrain, save_figure
+from ._common import (
+    CliError,
+    ProgressBar,
+    add_subcommand,
+    float_in,
+    int_in,
+    parse_terrain,
+    save_figure,
+)
+
+if TYPE_CHECKING:
+    from ..gait import Trajectory
 
 __all__ = ["add_parser", "cmd_simulate"]
+
+#: A command is "beyond the robot" when the second half of the walk reaches less
+#: than this fraction of it (the start-up transient left out).
+_KEPT_UP = 0.9
 
 
 def add_parser(subparsers: argparse._SubParsersAction,
@@ -18,35 +45,90 @@ def add_parser(subparsers: argparse._SubParsersAction,
     """Add the ``simulate`` subcommand to ``subparsers``, with the ``common`` options."""
     p = add_subcommand(subparsers, common, "simulate", cmd_simulate,
                        "walk at a constant command; animation (.gif) or summary (.png)")
-    p.add_argument("--vx", type=finite_float, default=0.1, help="forward speed, m/s")
-    p.add_argument("--vy", type=finite_float, default=0.0, help="leftward speed, m/s")
-    p.add_argument("--wz", type=finite_float, default=0.0,
-                   help="turning rate, rad/s, counter-clockwise positive")
-    p.add_argument("--seconds", type=finite_float, default=5.0)
-    p.add_argument("--dt", type=finite_float, default=0.01, help="control tick, s")
+    speed = float_in(-MAX_WIRE_SPEED, MAX_WIRE_SPEED)
+    p.add_argument("--vx", type=speed, default=0.1,
+                   help=f"forward speed, m/s, within +-{MAX_WIRE_SPEED:g} (the command frame's "
+                        "limit; beyond the robot's own, it walks as fast as it can)")
+    p.add_argument("--vy", type=speed, default=0.0, help="leftward speed, m/s, as --vx")
+    p.add_argument("--wz", type=float_in(-MAX_WIRE_TURN_RATE, MAX_WIRE_TURN_RATE), default=0.0,
+                   help="turning rate, rad/s, counter-clockwise positive, within +-2 pi")
+    p.add_argument("--seconds", type=float_in(0.0, low_open=True), default=5.0,
+                   help="simulated time, s: at least one --dt, at most "
+                        "gait.simulate.max_ticks ticks (2.8 h at the default --dt)")
+    p.add_argument("--dt", type=float_in(MIN_SIM_DT, MAX_SIM_DT), default=0.01,
+                   help=f"control tick, s, in [{MIN_SIM_DT:g}, {MAX_SIM_DT:g}]")
     p.add_argument("--terrain", type=parse_terrain, default="flat",
                    help="flat, incline:GRADE[:HEADING_DEG] or rough[:MAX_HEIGHT_M]")
-    p.add_argument("--disabled-legs", type=int, nargs="+", default=(), metavar="LEG",
+    p.add_argument("--disabled-legs", type=int_in(0, MAX_LEGS - 1), nargs="+", default=(),
+                   metavar="LEG",
                    help="legs out of use: the others crawl, margin 5 mm (default limits "
                         "are widened beside the gap, see Robot.for_disabled_legs)")
     p.add_argument("--out", metavar="FILE.gif|FILE.png",
                    help="write an animation (.gif) or a summary figure (other extensions)")
-    p.add_argument("--fps", type=finite_float, default=15.0, help="animation frame rate")
+    p.add_argument("--fps", type=float_in(MIN_FPS, MAX_FPS), default=15.0,
+                   help=f"animation frame rate, in [{MIN_FPS:g}, {MAX_FPS:g}]; at most "
+                        f"{MAX_ANIMATION_FRAMES} frames")
     return p
+
+
+def _ticks(args: argparse.Namespace, robot: Robot) -> int:
+    """Count the walk's ticks; refuse none, or more than the limits, up front."""
+    from ..gait.simulate import max_ticks
+
+    ticks = round(args.seconds / args.dt)
+    limit = max_ticks(robot.n_legs)
+    if not 1 <= ticks <= limit:
+        raise CliError(f"--seconds {args.seconds:g} at --dt {args.dt:g} is {ticks} ticks; "
+                       f"accepted: 1 to {limit} ticks ({limit * args.dt:g} s at this --dt)")
+    if args.out is not None and args.out.lower().endswith(".gif"):
+        frames = math.ceil(args.seconds * args.fps)
+        if frames > MAX_ANIMATION_FRAMES:
+            raise CliError(f"--seconds {args.seconds:g} at --fps {args.fps:g} is {frames} "
+                           f"animation frames; at most {MAX_ANIMATION_FRAMES} are written")
+    return ticks
+
+
+def _beyond_the_robot(args: argparse.Namespace, traj: Trajectory) -> str | None:
+    """Say so when the robot walked clearly slower than commanded, else None."""
+    half = traj.t.size // 2
+    elapsed = traj.t[-1] - traj.t[half]
+    if elapsed <= 0:
+        return None
+    speed = np.linalg.norm(np.diff(traj.body[half:, :2], axis=0), axis=1).sum() / elapsed
+    turn = abs(traj.body[-1, 5] - traj.body[half, 5]) / elapsed
+    asked, asked_turn = math.hypot(args.vx, args.vy), abs(args.wz)
+    if speed >= _KEPT_UP * asked and turn >= _KEPT_UP * asked_turn:
+        return None
+    return (f"note: the command ({asked:.3f} m/s, {asked_turn:.3f} rad/s) is beyond what this "
+            f"robot does here; it walked as fast as it can: {speed:.3f} m/s, {turn:.3f} rad/s "
+            "over the second half")
+
+
+def _progress(ticks: int, seconds: float) -> Callable[[int, int], None] | None:
+    """For a long walk, say so and return a progress bar for ``simulate``; else None."""
+    if ticks < LONG_RUN_TICKS:
+        return None
+    print(f"simulating {ticks} ticks ({seconds:g} s of walk): this takes a while", flush=True)
+    bar = ProgressBar("simulating")
+
+    def progress(done: int, total: int) -> None:
+        bar(done - 1, total)
+
+    return progress
 
 
 def cmd_simulate(args: argparse.Namespace, robot: Robot) -> None:
     """Walk at a constant command, print the figures, write an animation or summary."""
     from ..gait import crawl_robot, simulate
 
-    if args.seconds <= 0 or args.dt <= 0:
-        raise CliError(f"--seconds and --dt must be positive, got {args.seconds} and {args.dt}")
-    ticks = int(round(args.seconds / args.dt))
+    ticks = _ticks(args, robot)
     commands = np.tile([args.vx, args.vy, args.wz], (ticks, 1))
+    progress = _progress(ticks, args.seconds)
     try:
         robot = crawl_robot(robot, args.disabled_legs)
         options = {"disabled_legs": tuple(args.disabled_legs)}
-        traj = simulate(robot, commands, dt=args.dt, terrain=args.terrain, **options)
+        traj = simulate(robot, commands, dt=args.dt, terrain=args.terrain, progress=progress,
+                        **options)
     except ValueError as exc:
         raise CliError(str(exc)) from None
     path = np.linalg.norm(np.diff(traj.body[:, :2], axis=0), axis=1).sum()
@@ -54,6 +136,9 @@ def cmd_simulate(args: argparse.Namespace, robot: Robot) -> None:
     print(f"distance {path:.3f} m in {traj.t[-1]:.2f} s, "
           f"mean speed {path / traj.t[-1]:.3f} m/s, turned {math.degrees(turned):.1f} deg, "
           f"minimum margin {traj.margin.min() * 1000:.1f} mm")
+    note = _beyond_the_robot(args, traj)
+    if note is not None:
+        print(note)
     if args.out is None:
         return
     from .. import plotting
@@ -65,6 +150,7 @@ def cmd_simulate(args: argparse.Namespace, robot: Robot) -> None:
                       progress_callback=ProgressBar("rendering"))
         except (OSError, ValueError) as exc:
             raise CliError(f"cannot write {args.out}: {exc}") from None
+        written = args.out
     else:
-        save_figure(plotting.plot_gait(robot, traj), args.out)
-    print(f"wrote {args.out}")
+        written = save_figure(plotting.plot_gait(robot, traj), args.out)
+    print(f"wrote {written}")

@@ -5,7 +5,7 @@ from __future__ import annotations
 import argparse
 
 from ..robot import Robot
-from ._common import add_subcommand, finite_float, save_figure
+from ._common import CliError, add_subcommand, float_in, save_figure
 
 __all__ = ["add_parser", "cmd_workspace"]
 
@@ -16,7 +16,8 @@ def add_parser(subparsers: argparse._SubParsersAction,
     p = add_subcommand(subparsers, common, "workspace", cmd_workspace,
                        "plot each leg's reachable region")
     p.add_argument("--out", default="workspace.png", metavar="FILE.png")
-    p.add_argument("--resolution", type=finite_float, default=0.002, help="grid step, m")
+    p.add_argument("--resolution", type=float_in(0.0, low_open=True), default=0.002,
+                   help="grid step, m (grids of at most limits.MAX_GRID_POINTS points)")
     return p
 
 
@@ -24,6 +25,8 @@ def cmd_workspace(args: argparse.Namespace, robot: Robot) -> None:
     """Write the workspace plot of ``examples/plot_workspace.py``."""
     from ..plotting import plot_workspace
 
-    fig = plot_workspace(robot, resolution=args.resolution)
-    save_figure(fig, args.out)
-    print(f"wrote {args.out}")
+    try:
+        fig = plot_workspace(robot, resolution=args.resolution)
+    except ValueError as exc:
+        raise CliError(str(exc)) from None
+    print(f"wrote {save_figure(fig, args.out)}")

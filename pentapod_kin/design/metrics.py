@@ -15,6 +15,7 @@ import numpy as np
 from .._arrays import check_robot
 from .._scalars import positive, real
 from ..kinematics import in_workspace
+from ..limits import MAX_DESIGN_DURATION, MAX_SIM_DT, MIN_DESIGN_DURATION, MIN_SIM_DT
 from ..robot import Robot
 from ..workspace import boundary_distance
 from .results import _DTYPE, SWEEP_FIELDS
@@ -117,8 +118,9 @@ def _walk_options(headings: Any, speeds: Any, duration: Any, dt: Any) -> dict[st
     """
     return {"headings": _vector(headings, "headings", "radians").tolist(),
             "speeds": _speed_ramp(speeds).tolist(),
-            "duration": positive(duration, "duration"),
-            "dt": positive(dt, "dt")}
+            "duration": real(duration, "duration", low=MIN_DESIGN_DURATION,
+                             high=MAX_DESIGN_DURATION),
+            "dt": real(dt, "dt", low=MIN_SIM_DT, high=MAX_SIM_DT)}
 
 
 def workspace_area(robot: Robot, step: float = AREA_STEP) -> np.ndarray:
@@ -230,14 +232,19 @@ def walk(robot: Robot, heading: float, speed: float, duration: float = DEFAULT_D
     Raises
     ------
     ValueError
-        If ``heading`` or ``speed`` is not a finite number, or ``duration`` or
-        ``dt`` not a positive one.
+        If ``heading`` or ``speed`` is not a finite number, ``duration`` or
+        ``dt`` not a positive one, or the walk longer than
+        :func:`pentapod_kin.gait.simulate.max_ticks` (checked before it starts).
     """
     from ..gait import simulate
+    from ..gait.simulate import max_ticks
 
     heading, speed = real(heading, "heading"), real(speed, "speed")
     duration, dt = positive(duration, "duration"), positive(dt, "dt")
     ticks = max(2, round(duration / dt))
+    if ticks > max_ticks(check_robot(robot).n_legs):
+        raise ValueError(f"duration / dt must be at most {max_ticks(robot.n_legs)} ticks, got "
+                         f"{duration:g} / {dt:g} = {ticks}")
     command = np.array([speed * math.cos(heading), speed * math.sin(heading), 0.0])
     return simulate(robot, np.tile(command, (ticks, 1)), dt)
 
@@ -376,8 +383,9 @@ def design_metrics(
         If ``robot`` is not a :class:`~pentapod_kin.Robot`.
     ValueError
         If ``headings`` or ``speeds`` is malformed (as
-        :func:`stride_per_heading` and :func:`max_sustained_speed`), or
-        ``duration`` or ``dt`` is not a positive finite number.
+        :func:`stride_per_heading` and :func:`max_sustained_speed`),
+        ``duration`` outside ``[MIN_DESIGN_DURATION, MAX_DESIGN_DURATION]``
+        or ``dt`` outside ``[MIN_SIM_DT, MAX_SIM_DT]`` (:mod:`pentapod_kin.limits`).
     """
     check_robot(robot)
     options = _walk_options(headings, speeds, duration, dt)

@@ -9,6 +9,7 @@ module-level function so that it pickles by reference.
 from __future__ import annotations
 
 import itertools
+import math
 import sys
 import time
 from collections.abc import Mapping, Sequence
@@ -18,6 +19,7 @@ import numpy as np
 
 from .._arrays import check_robot
 from .._scalars import integer
+from ..limits import MAX_SWEEP_DESIGNS
 from ..robot import Robot
 from .metrics import (
     DEFAULT_DT,
@@ -44,6 +46,10 @@ def _grid(axes: Mapping[str, Any]) -> list[dict[str, float]]:
         raise ValueError(f"cannot sweep {sorted(unknown)}; sweepable fields: {list(SWEEP_FIELDS)}")
     names = [name for name in SWEEP_FIELDS if name in axes]
     values = [_vector(axes[name], name, "values", positive_values=True).tolist() for name in names]
+    size = math.prod(len(v) for v in values)
+    if size > MAX_SWEEP_DESIGNS:
+        raise ValueError(f"axes must span at most {MAX_SWEEP_DESIGNS} designs, got "
+                         f"{' x '.join(str(len(v)) for v in values)} = {size}")
     return [dict(zip(names, combo, strict=True)) for combo in itertools.product(*values)]
 
 
@@ -173,8 +179,9 @@ def sweep(
     Raises
     ------
     ValueError
-        If an axis is unknown, empty, not 1-D or not positive, a walking
-        option is malformed, or ``chunk_size`` is not a positive integer.
+        If an axis is unknown, empty, not 1-D or not positive, the axes span
+        more than :data:`~pentapod_kin.limits.MAX_SWEEP_DESIGNS` designs, a
+        walking option is malformed, or ``chunk_size`` is not a positive integer.
 
     Notes
     -----

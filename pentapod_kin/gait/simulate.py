@@ -2,15 +2,36 @@
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from typing import Any
 
 import numpy as np
 
+from .._arrays import check_robot
+from ..limits import MAX_TICKS, MAX_TRAJECTORY_BYTES
 from ..robot import Robot
 from .planner import Planner
 from .state import Trajectory
 
-__all__ = ["simulate"]
+__all__ = ["max_ticks", "simulate"]
+
+#: Ticks between two calls of ``simulate``'s ``progress``.
+_PROGRESS_EVERY = 1000
+
+
+def max_ticks(n_legs: int) -> int:
+    """Most ticks :func:`simulate` runs for a robot of ``n_legs`` legs.
+
+    The trajectory is held whole in memory: at most
+    :data:`~pentapod_kin.limits.MAX_TICKS` rows and
+    :data:`~pentapod_kin.limits.MAX_TRAJECTORY_BYTES` bytes.
+
+    Returns
+    -------
+    int
+    """
+    row_bytes = 8 * (1 + 6 + 3 * n_legs + 3 * n_legs + 1 + 3 + n_legs) + n_legs
+    return min(MAX_TICKS, MAX_TRAJECTORY_BYTES // row_bytes - 1)
 
 
 def _as_commands(commands: Any) -> np.ndarray:
@@ -27,7 +48,7 @@ def _as_commands(commands: Any) -> np.ndarray:
 
 
 def simulate(robot: Robot, commands: Any, dt: float = 0.01, received: Any = None,
-             **options: Any) -> Trajectory:
+             progress: Callable[[int, int], None] | None = None, **options: Any) -> Trajectory:
     """Run a :class:`Planner` from the standing pose over one command per tick.
 
     Parameters
@@ -41,6 +62,9 @@ def simulate(robot: Robot, commands: Any, dt: float = 0.01, received: Any = None
         Which ticks' commands arrived: on the others the planner gets no
         fresh command (``Planner.step(None)``, the command watchdog). All by
         default.
+    progress : callable, optional
+        Called as ``progress(done, total)`` every thousand ticks and after
+        the last, ``done`` the ticks run so far.
     **options
         Keyword arguments of :class:`Planner` (``params``, ``terrain``,
         ``disabled_legs``, ``start_pose``, the option fields).
@@ -54,7 +78,8 @@ def simulate(robot: Robot, commands: Any, dt: float = 0.01, received: Any = None
     ------
     ValueError
         If ``commands`` is not a finite real ``(T, 3)`` array, ``received`` not a
-        bool ``(T,)`` array, or an option is bad.
+        bool ``(T,)`` array, ``T`` beyond :func:`max_ticks`, or an option is bad.
+        Every check runs before the trajectory is allocated.
 
     Examples
     --------
@@ -72,6 +97,10 @@ def simulate(robot: Robot, commands: Any, dt: float = 0.01, received: Any = None
         if fresh.dtype != np.bool_ or fresh.shape != (c.shape[0],):
             raise ValueError(f"received must be bool of shape ({c.shape[0]},), got "
                              f"{fresh.dtype} of shape {fresh.shape}")
+    limit = max_ticks(check_robot(robot).n_legs)
+    if c.shape[0] > limit:
+        raise ValueError(f"commands must hold at most {limit} ticks (the trajectory is kept "
+                         f"in memory), got {c.shape[0]}")
     planner = Planner(robot, dt, **options)
     rows = c.shape[0] + 1
     n = robot.n_legs
@@ -95,4 +124,6 @@ def simulate(robot: Robot, commands: Any, dt: float = 0.01, received: Any = None
         margin[i] = walk.margin
         velocity[i] = walk.velocity
         phase[i] = walk.phase
+        if progress is not None and i and (i % _PROGRESS_EVERY == 0 or i == rows - 1):
+            progress(i, rows - 1)
     return Trajectory(t, body, feet, contact, angles, margin, velocity, phase)
