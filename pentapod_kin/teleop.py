@@ -12,19 +12,27 @@ and streams the state back as JSON. The robot is simulated; a serial port
 tick's servo pulse widths to a microcontroller in the pulse frame of
 :func:`pentapod_kin.remote.encode_pulse_frame`.
 
-Safety:
+Safety (the request checks are :mod:`pentapod_kin.teleop_security`'s):
 
 - the server binds 127.0.0.1 unless another host is given, and then a token is
-  required: the page must present it (``?token=`` in its address, passed on
-  to the WebSocket); a cross-site page (an ``Origin`` header naming another
-  host) is refused;
+  required (one may be required on loopback too): the page must present it
+  (``?token=`` in its address, passed on to the WebSocket); every request's
+  ``Host`` must name this server (DNS rebinding fails) and a browser's
+  ``Origin`` the same host; the page cannot be framed;
 - one client controls at a time; the others watch (and may take control once
-  it is free), beyond ``max_watchers`` they are refused;
+  it is free), beyond ``max_watchers`` they are refused; a controller that
+  sends no frame for ``idle_control_s`` (:data:`CONTROL_IDLE_S`) while
+  another client waits loses control to it; a client that does not answer
+  the server's pings within ``client_timeout_s`` (:data:`CLIENT_TIMEOUT_S`)
+  is disconnected (pongs it sends unasked do not count);
 - frames from watchers, malformed text, malformed or oversized binary
   messages are dropped and counted; a message over ``MAX_MESSAGE_BYTES``
   closes that connection;
 - when the page closes or the link drops, no fresh commands arrive and the
-  planner's watchdog stops the robot after its ``command_timeout``.
+  planner's watchdog stops the robot after its ``command_timeout``; an
+  exception in a control tick is logged once, the frames are refused from
+  then on (so the watchdog stops the robot) and every client gets a
+  ``{"type": "fault"}`` message.
 
 Sit really sits: the controller stops the walk, steps the feet in, plays the
 planner's sit-down down to the body resting on the ground, and stand plays the
@@ -45,24 +53,37 @@ from __future__ import annotations
 
 import asyncio
 import contextlib
-import hmac
 import json
+import logging
 import math
-from collections.abc import Mapping
+import secrets
+import time
+from collections.abc import Iterable, Mapping
 from dataclasses import dataclass, field
 from importlib import resources
 from typing import Any
-from urllib.parse import urlsplit
 
 import numpy as np
 
 from ._arrays import check_robot
-from ._scalars import integer, positive
+from ._jsonfile import parse_json
+from ._scalars import integer, positive, real
 from .gait import Planner
 from .kinematics import leg_points
+from .limits import MAX_TELEOP_DT, MIN_TELEOP_DT, TELEOP_DT_HEADROOM
 from .remote import Controller, Decoder, encode_pulse_frame
 from .robot import Robot
 from .servo import ServoMap
+from .teleop_security import (
+    HTTP_TIMEOUT_S,
+    SECURITY_HEADERS,
+    ConnectionGate,
+    HostPolicy,
+    content_security_policy,
+    new_style_middleware,
+    origin_refusal,
+    token_matches,
+)
 
 try:
     from aiohttp import WSMsgType, web
@@ -70,6 +91,8 @@ except ImportError:  # the teleop extra is not installed; the CLI still lists th
     web = None
 
 __all__ = [
+    "CLIENT_TIMEOUT_S",
+    "CONTROL_IDLE_S",
     "DEFAULT_PORT",
     "LOOPBACK_HOSTS",
     "MAX_MESSAGE_BYTES",
@@ -85,6 +108,16 @@ LOOPBACK_HOSTS = frozenset({"127.0.0.1", "::1", "localhost"})
 #: Largest WebSocket message read; a bigger one closes its connection. A
 #: command frame is 20 bytes: anything between is dropped and counted.
 MAX_MESSAGE_BYTES = 1024
+
+#: Seconds without a frame after which the controlling client loses control
+#: to a client that waits (a phone put down, a page left open).
+CONTROL_IDLE_S = 30.0
+
+#: Seconds a client may leave the server's pings unanswered before it is
+#: disconnected; the server pings every third of that.
+CLIENT_TIMEOUT_S = 10.0
+
+_log = logging.getLogger(__name__)
 
 _STATIC_FILES = {
     "/": ("index.html", "text/html"),
@@ -104,9 +137,16 @@ _DECIMALS = 5
 class _Client:
     ws: Any
     role: str
+    transport: Any = None
     wake: asyncio.Event = field(default_factory=asyncio.Event)
     message: str | None = None
     sender: asyncio.Task | None = None
+    pinger: asyncio.Task | None = None
+    #: monotonic times: joined, last answer to a ping, last frame
+    joined: float = field(default_factory=time.monotonic)
+    alive: float = field(default_factory=time.monotonic)
+    last_frame: float = field(default_factory=time.monotonic)
+    ping: bytes = b""
 
 
 class TeleopServer:
@@ -116,13 +156,20 @@ class TeleopServer:
     ----------
     robot : Robot
     dt : float, default 0.02
-        Control period, seconds: the planner steps once per ``dt``.
+        Control period, seconds: the planner steps once per ``dt``, in
+        ``[MIN_TELEOP_DT, MAX_TELEOP_DT]`` (:mod:`pentapod_kin.limits`) and at
+        least ``TELEOP_DT_HEADROOM`` planner ticks long on this machine
+        (timed at :meth:`start`).
     host : str, default "127.0.0.1"
         Address to bind. Anything but loopback needs ``token``.
     port : int, default DEFAULT_PORT
         TCP port; 0 picks a free one (see :attr:`port` after :meth:`start`).
     token : str, optional
-        Secret that a client must give as ``?token=``; required off loopback.
+        Secret that a client must give as ``?token=``; required off loopback,
+        required on loopback too when given.
+    allowed_hosts : iterable of str, default ()
+        Host names, besides this server's own addresses, that a request's
+        ``Host`` may name (:class:`~pentapod_kin.teleop_security.HostPolicy`).
     planner : object, optional
         The planner to drive (default ``gait.Planner(robot, dt)``); its ``dt``
         wins over ``dt``.
@@ -143,6 +190,10 @@ class TeleopServer:
         tick's pulse widths go to it as a pulse frame.
     servo_map : ServoMap, optional
         Calibration of the servos for ``serial`` (default ``ServoMap(robot)``).
+    idle_control_s : float, default CONTROL_IDLE_S
+    client_timeout_s : float, default CLIENT_TIMEOUT_S
+    http_timeout_s : float, default HTTP_TIMEOUT_S
+        The session timeouts described in the module (tests shorten them).
 
     Raises
     ------
@@ -169,6 +220,10 @@ class TeleopServer:
         state_hz: float = 25.0,
         serial: Any = None,
         servo_map: Any = None,
+        allowed_hosts: Iterable[str] = (),
+        idle_control_s: float = CONTROL_IDLE_S,
+        client_timeout_s: float = CLIENT_TIMEOUT_S,
+        http_timeout_s: float = HTTP_TIMEOUT_S,
     ) -> None:
         if web is None:
             raise ImportError("pentapod-kin teleop needs aiohttp: "
@@ -178,9 +233,14 @@ class TeleopServer:
             raise ValueError(f"binding to {host!r} (not loopback) needs a token")
         state_hz = positive(state_hz, "state_hz")
         max_watchers = integer(max_watchers, "max_watchers", low=0)
+        self.idle_control_s = positive(idle_control_s, "idle_control_s")
+        self.client_timeout_s = positive(client_timeout_s, "client_timeout_s")
+        self._http_timeout_s = positive(http_timeout_s, "http_timeout_s")
+        self.hosts = HostPolicy(host, allowed_hosts)
         self._warm_up = planner is None
         self._planner_options = {"command_timeout": command_timeout, **(planner_options or {})}
         if planner is None:
+            dt = real(dt, "dt", low=MIN_TELEOP_DT, high=MAX_TELEOP_DT)
             planner = Planner(robot, dt, **self._planner_options)
         self.controller = Controller(planner, max_speed=max_speed, max_turn_rate=max_turn_rate)
         self.dt = self.controller.dt
@@ -195,7 +255,10 @@ class TeleopServer:
         self.servo_map = servo_map
         #: Dropped messages by kind, beside the decoder's frame counts.
         self.drops = {"from_watcher": 0, "malformed_text": 0, "too_big": 0, "refused": 0,
-                      "serial_errors": 0}
+                      "serial_errors": 0, "bad_host": 0, "idle_control": 0, "unresponsive": 0,
+                      "faults": 0}
+        #: Why the control loop stopped trusting its ticks, once one raised; None until then.
+        self.fault: str | None = None
         #: The newest state, world frame (replaced whole each tick, safe to read).
         self.latest = self.controller.state
         self.ticks = 0
@@ -204,8 +267,11 @@ class TeleopServer:
         self._controlling: _Client | None = None
         self._pulse_seq = 0
         self._runner: Any = None
-        self._loop_task: asyncio.Task | None = None
-        self.app = web.Application()
+        self._listener: Any = None
+        self.gate: ConnectionGate | None = None
+        self._tasks: list[asyncio.Task] = []
+        self.app = web.Application(middlewares=[new_style_middleware(self._check_host)])
+        self.app.on_response_prepare.append(self._add_security_headers)
         self.app.router.add_get("/ws", self._websocket)
         for route in _STATIC_FILES:
             self.app.router.add_get(route, self._static)
@@ -220,27 +286,50 @@ class TeleopServer:
         return f"http://{host}:{self.port}/{query}"
 
     async def start(self) -> str:
-        """Bind, start the control loop and return :attr:`url`."""
+        """Bind, start the control loop and return :attr:`url`.
+
+        Raises
+        ------
+        ValueError
+            If this machine's planner ticks take more than ``dt /
+            TELEOP_DT_HEADROOM``: the loop could not keep up.
+        OSError
+            If the address cannot be bound.
+        """
         if self._warm_up:  # compile the planner's kernels now, not while a phone waits
             spare = type(self.controller.planner)(self.robot, self.dt, **self._planner_options)
+            spare.step(_WARM_UP_COMMAND)
+            began = time.perf_counter()
             for _ in range(_WARM_UP_TICKS):
                 spare.step(_WARM_UP_COMMAND)
-        self._runner = web.AppRunner(self.app, handle_signals=False, shutdown_timeout=1.0)
+            tick = (time.perf_counter() - began) / _WARM_UP_TICKS
+            if TELEOP_DT_HEADROOM * tick > self.dt:
+                raise ValueError(f"dt must be at least {TELEOP_DT_HEADROOM * tick:.3g} s on this "
+                                 f"machine ({TELEOP_DT_HEADROOM:g} planner ticks of "
+                                 f"{tick * 1e3:.2f} ms), got {self.dt:g}")
+        self._runner = web.AppRunner(self.app, handle_signals=False, shutdown_timeout=1.0,
+                                     keepalive_timeout=self._http_timeout_s,
+                                     max_line_size=4096, max_field_size=4096)
         await self._runner.setup()
-        site = web.TCPSite(self._runner, self.host, self.port)
-        await site.start()
-        self.port = self._runner.addresses[0][1]
-        self._loop_task = asyncio.create_task(self._control_loop())
+        self.gate = ConnectionGate(self._runner.server, timeout_s=self._http_timeout_s)
+        loop = asyncio.get_running_loop()
+        self._listener = await loop.create_server(self.gate, self.host, self.port,
+                                                  reuse_address=True)
+        self.port = self._listener.sockets[0].getsockname()[1]
+        self._tasks = [asyncio.create_task(self._control_loop()),
+                       asyncio.create_task(self._supervise_clients())]
         return self.url
 
     async def close(self) -> None:
         """Stop the control loop, close every connection and unbind."""
-        if self._loop_task is not None:
-            self._loop_task.cancel()
+        for task in self._tasks:
+            task.cancel()
             with contextlib.suppress(asyncio.CancelledError):
-                await self._loop_task
+                await task
+        if self._listener is not None:
+            self._listener.close()
         for client in list(self._clients):
-            await client.ws.close()
+            client.transport.abort()
         if self._runner is not None:
             await self._runner.cleanup()
 
@@ -256,13 +345,61 @@ class TeleopServer:
                 await asyncio.sleep(delay)
             elif delay < -10 * self.dt:  # the machine stalled: resume, do not burst
                 deadline = loop.time()
-            state = self.controller.tick()
+            try:
+                state = self.controller.tick()
+            except Exception as exc:  # noqa: BLE001  supervised: a bad tick must not freeze us
+                self._on_fault(exc)
+                continue
             self.latest = state
             self.ticks += 1
             if self.serial is not None:
                 self._forward_pulses(state.angles)
             if self.ticks % self._publish_every == 0 and self._clients:
                 self._publish(state)
+
+    def _on_fault(self, exc: Exception) -> None:
+        """Log a failed tick once, refuse frames from now on, tell every client."""
+        self.drops["faults"] += 1
+        if self.fault is not None:
+            return
+        self.fault = f"{type(exc).__name__}: {exc}"[:200]
+        _log.error("teleop: a control tick failed; frames are refused from now on and the "
+                   "watchdog stops the robot", exc_info=exc)
+        message = json.dumps({"type": "fault", "reason": self.fault})
+        for client in self._clients:
+            client.message = message
+            client.wake.set()
+
+    async def _supervise_clients(self) -> None:
+        """Disconnect clients that answer no ping; hand an idle control to a waiting client."""
+        while True:
+            await asyncio.sleep(min(self.client_timeout_s, self.idle_control_s) / 4)
+            now = time.monotonic()
+            for client in list(self._clients):
+                if now - client.alive > self.client_timeout_s:
+                    self.drops["unresponsive"] += 1
+                    self._clients.remove(client)
+                    client.transport.abort()
+            controller = self._controlling
+            waiting = [c for c in self._clients if c.role == "watch"]
+            if controller is not None and waiting and (
+                    now - max(controller.last_frame, controller.joined) > self.idle_control_s):
+                self.drops["idle_control"] += 1
+                controller.role = "watch"
+                successor = min(waiting, key=lambda c: c.joined)
+                self._take_control(successor)
+                for client, granted in ((controller, False), (successor, True)):
+                    with contextlib.suppress(ConnectionError, RuntimeError):
+                        await client.ws.send_json({"type": "role", "role": client.role,
+                                                   "granted": granted})
+
+    async def _ping(self, client: _Client) -> None:
+        """Ping ``client`` every third of ``client_timeout_s``, a fresh payload each time."""
+        with contextlib.suppress(ConnectionError, RuntimeError):
+            while not client.ws.closed:
+                client.ping = secrets.token_bytes(8)
+                await client.ws.ping(client.ping)
+                await asyncio.sleep(self.client_timeout_s / 3)
 
     def _forward_pulses(self, angles: np.ndarray) -> None:
         try:
@@ -296,6 +433,7 @@ class TeleopServer:
             "age_s": round(age, 3) if math.isfinite(age) else None,
             "controlled": self._controlling is not None,
             "watchers": sum(c.role == "watch" for c in self._clients),
+            "fault": self.fault,
             "counts": {**self.decoder.counts.as_dict(), **self.drops,
                        "ignored_walks": self.controller.ignored_walks,
                        "sit_refusals": self.controller.sit_refusals},
@@ -315,22 +453,38 @@ class TeleopServer:
         return web.Response(body=body, content_type=content_type,
                             headers={"Cache-Control": "no-store"})
 
+    async def _check_host(self, request: Any, handler: Any) -> Any:
+        """Refuse (403) a request whose ``Host`` does not name this server."""
+        sockname = request.transport.get_extra_info("sockname") if request.transport else None
+        refusal = self.hosts.refusal(request.headers.get("Host"), self.port,
+                                     sockname[0] if sockname else None)
+        if refusal is not None:
+            self.drops["bad_host"] += 1
+            return web.Response(status=403, text=f"refused: {refusal}")
+        return await handler(request)
+
+    async def _add_security_headers(self, request: Any, response: Any) -> None:
+        response.headers.update(SECURITY_HEADERS)
+        if not response.headers.get("Content-Type", "").startswith("text/javascript"):
+            host = request.headers.get("Host", "")
+            response.headers["Content-Security-Policy"] = content_security_policy(
+                host if self.hosts.refusal(host, self.port, None) is None else "'none'")
+
     def _authorised(self, request: Any) -> str | None:
         """Why a WebSocket request is refused, or None."""
-        if self.token and not hmac.compare_digest(request.query.get("token", ""), self.token):
+        if self.token and not token_matches(request.query.get("token", ""), self.token):
             return "missing or wrong token"
-        origin = request.headers.get("Origin")
-        if origin and urlsplit(origin).netloc != request.host:
-            return f"cross-site origin {origin!r}"
-        return None
+        return origin_refusal(request.headers.get("Origin"), request.headers.get("Host", ""))
 
     async def _websocket(self, request: Any) -> Any:
         refusal = self._authorised(request)
         if refusal is not None:
             self.drops["refused"] += 1
             raise web.HTTPForbidden(text=f"refused: {refusal}")
-        ws = web.WebSocketResponse(max_msg_size=MAX_MESSAGE_BYTES, heartbeat=5.0)
+        # aiohttp closes a message of max_msg_size bytes: one more lets MAX_MESSAGE_BYTES in
+        ws = web.WebSocketResponse(max_msg_size=MAX_MESSAGE_BYTES + 1, autoping=False)
         await ws.prepare(request)
+        self.gate.upgraded(request.transport)
         if self._controlling is None:
             role = "control"
         elif sum(c.role == "watch" for c in self._clients) < self.max_watchers:
@@ -340,26 +494,38 @@ class TeleopServer:
             await ws.send_json({"type": "refused", "reason": "too many clients"})
             await ws.close(code=1013, message=b"too many clients")
             return ws
-        client = _Client(ws, role)
+        client = _Client(ws, role, request.transport)
         self._clients.append(client)
         if role == "control":
             self._take_control(client)
         await ws.send_json(self._hello(client))
         client.sender = asyncio.create_task(self._send_states(client))
+        client.pinger = asyncio.create_task(self._ping(client))
         try:
             async for message in ws:
-                if message.type == WSMsgType.BINARY:
-                    self._on_frame(client, message.data)
-                elif message.type == WSMsgType.TEXT:
-                    await self._on_text(client, message.data)
-                elif message.type == WSMsgType.ERROR:
-                    self.drops["too_big"] += 1
+                await self._on_message(client, message)
         finally:
-            self._clients.remove(client)
+            if client in self._clients:
+                self._clients.remove(client)
             if self._controlling is client:
                 self._controlling = None  # no fresh commands now: the watchdog stops the robot
             client.sender.cancel()
+            client.pinger.cancel()
         return ws
+
+    async def _on_message(self, client: _Client, message: Any) -> None:
+        if message.type == WSMsgType.BINARY:
+            client.last_frame = time.monotonic()
+            self._on_frame(client, message.data)
+        elif message.type == WSMsgType.TEXT:
+            await self._on_text(client, message.data)
+        elif message.type == WSMsgType.PING:
+            await client.ws.pong(message.data)
+        elif message.type == WSMsgType.PONG:
+            if message.data == client.ping:  # only the answer to our ping keeps a client
+                client.alive = time.monotonic()
+        elif message.type == WSMsgType.ERROR:
+            self.drops["too_big"] += 1
 
     def _hello(self, client: _Client) -> dict[str, Any]:
         c = self.controller
@@ -383,13 +549,16 @@ class TeleopServer:
         if client is not self._controlling:
             self.drops["from_watcher"] += 1
             return
+        if self.fault is not None:  # no commands after a fault: the watchdog stops the robot
+            self.drops["faults"] += 1
+            return
         command = self.decoder.feed_frame(data)
         if command is not None:
             self.controller.submit(command)
 
     async def _on_text(self, client: _Client, text: str) -> None:
         try:
-            request = json.loads(text)
+            request = parse_json(text)  # depth-checked: no recursion on "[[[[..."
         except ValueError:
             request = None
         if not isinstance(request, dict) or request.get("type") != "claim":
