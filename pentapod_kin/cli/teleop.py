@@ -7,9 +7,11 @@ import asyncio
 import secrets
 
 from ..gait import crawl_robot
+from ..limits import MAX_LEGS, MAX_TELEOP_DT, MIN_TELEOP_DT
+from ..remote import MAX_WIRE_SPEED, MAX_WIRE_TURN_RATE
 from ..robot import Robot
 from ..teleop import DEFAULT_PORT, LOOPBACK_HOSTS, TeleopServer, open_serial
-from ._common import CliError, add_subcommand, finite_float, int_in
+from ._common import CliError, add_subcommand, float_in, int_in
 
 __all__ = ["add_parser", "cmd_teleop"]
 
@@ -22,11 +24,20 @@ def add_parser(subparsers: argparse._SubParsersAction,
     p.add_argument("--host", default="127.0.0.1",
                    help="address to bind (default 127.0.0.1; any other needs a token)")
     p.add_argument("--port", type=int_in(0, 65535), default=DEFAULT_PORT, help="TCP port")
-    p.add_argument("--token", help="secret the page must present (generated off loopback)")
-    p.add_argument("--dt", type=finite_float, default=0.02, help="control period, s")
-    p.add_argument("--max-speed", type=finite_float, default=0.2, help="m/s")
-    p.add_argument("--max-turn-rate", type=finite_float, default=1.0, help="rad/s")
-    p.add_argument("--disabled-legs", type=int, nargs="+", default=(), metavar="LEG",
+    p.add_argument("--token", help="secret the page must present (generated off loopback; "
+                                   "given on loopback, it is required there too)")
+    p.add_argument("--allowed-host", action="append", default=[], metavar="NAME",
+                   help="a host name the page may be opened by, besides this machine's own "
+                        "addresses (repeatable)")
+    p.add_argument("--dt", type=float_in(MIN_TELEOP_DT, MAX_TELEOP_DT), default=0.02,
+                   help=f"control period, s, in [{MIN_TELEOP_DT:g}, {MAX_TELEOP_DT:g}] and at "
+                        "least a few planner ticks of this machine")
+    p.add_argument("--max-speed", type=float_in(0.0, MAX_WIRE_SPEED, low_open=True),
+                   default=0.2, help=f"m/s, at most {MAX_WIRE_SPEED:g}")
+    p.add_argument("--max-turn-rate", type=float_in(0.0, MAX_WIRE_TURN_RATE, low_open=True),
+                   default=1.0, help="rad/s, at most 2 pi")
+    p.add_argument("--disabled-legs", type=int_in(0, MAX_LEGS - 1), nargs="+", default=(),
+                   metavar="LEG",
                    help="legs out of use: the others crawl (as for simulate)")
     p.add_argument("--max-watchers", type=int_in(0, 1000), default=4,
                    help="clients that may watch beside the controlling one")
@@ -64,7 +75,7 @@ def cmd_teleop(args: argparse.Namespace, robot: Robot) -> None:
         server = TeleopServer(robot, dt=args.dt, host=args.host, port=args.port, token=token,
                               max_speed=args.max_speed, max_turn_rate=args.max_turn_rate,
                               planner_options=options, max_watchers=args.max_watchers,
-                              serial=port)
+                              serial=port, allowed_hosts=args.allowed_host)
         asyncio.run(_serve_forever(server))
     except KeyboardInterrupt:
         pass
