@@ -74,16 +74,7 @@ from .limits import MAX_TELEOP_DT, MIN_TELEOP_DT, TELEOP_DT_HEADROOM
 from .remote import Controller, Decoder, encode_pulse_frame
 from .robot import Robot
 from .servo import ServoMap
-from .teleop_security import (
-    HTTP_TIMEOUT_S,
-    SECURITY_HEADERS,
-    ConnectionGate,
-    HostPolicy,
-    content_security_policy,
-    new_style_middleware,
-    origin_refusal,
-    token_matches,
-)
+from .teleop_security import HTTP_TIMEOUT_S, ConnectionGate, HostPolicy, RequestGuard
 
 try:
     from aiohttp import WSMsgType, web
@@ -236,7 +227,6 @@ class TeleopServer:
         self.idle_control_s = positive(idle_control_s, "idle_control_s")
         self.client_timeout_s = positive(client_timeout_s, "client_timeout_s")
         self._http_timeout_s = positive(http_timeout_s, "http_timeout_s")
-        self.hosts = HostPolicy(host, allowed_hosts)
         self._warm_up = planner is None
         self._planner_options = {"command_timeout": command_timeout, **(planner_options or {})}
         if planner is None:
@@ -270,8 +260,10 @@ class TeleopServer:
         self._listener: Any = None
         self.gate: ConnectionGate | None = None
         self._tasks: list[asyncio.Task] = []
-        self.app = web.Application(middlewares=[new_style_middleware(self._check_host)])
-        self.app.on_response_prepare.append(self._add_security_headers)
+        #: The request checks (Host, Origin, token, headers), counting refusals in ``drops``.
+        self.guard = RequestGuard(HostPolicy(host, allowed_hosts), token, self.drops)
+        self.app = web.Application(middlewares=[self.guard.middleware])
+        self.app.on_response_prepare.append(self.guard.add_headers)
         self.app.router.add_get("/ws", self._websocket)
         for route in _STATIC_FILES:
             self.app.router.add_get(route, self._static)
@@ -315,7 +307,7 @@ class TeleopServer:
         loop = asyncio.get_running_loop()
         self._listener = await loop.create_server(self.gate, self.host, self.port,
                                                   reuse_address=True)
-        self.port = self._listener.sockets[0].getsockname()[1]
+        self.port = self.guard.port = self._listener.sockets[0].getsockname()[1]
         self._tasks = [asyncio.create_task(self._control_loop()),
                        asyncio.create_task(self._supervise_clients())]
         return self.url
@@ -453,31 +445,8 @@ class TeleopServer:
         return web.Response(body=body, content_type=content_type,
                             headers={"Cache-Control": "no-store"})
 
-    async def _check_host(self, request: Any, handler: Any) -> Any:
-        """Refuse (403) a request whose ``Host`` does not name this server."""
-        sockname = request.transport.get_extra_info("sockname") if request.transport else None
-        refusal = self.hosts.refusal(request.headers.get("Host"), self.port,
-                                     sockname[0] if sockname else None)
-        if refusal is not None:
-            self.drops["bad_host"] += 1
-            return web.Response(status=403, text=f"refused: {refusal}")
-        return await handler(request)
-
-    async def _add_security_headers(self, request: Any, response: Any) -> None:
-        response.headers.update(SECURITY_HEADERS)
-        if not response.headers.get("Content-Type", "").startswith("text/javascript"):
-            host = request.headers.get("Host", "")
-            response.headers["Content-Security-Policy"] = content_security_policy(
-                host if self.hosts.refusal(host, self.port, None) is None else "'none'")
-
-    def _authorised(self, request: Any) -> str | None:
-        """Why a WebSocket request is refused, or None."""
-        if self.token and not token_matches(request.query.get("token", ""), self.token):
-            return "missing or wrong token"
-        return origin_refusal(request.headers.get("Origin"), request.headers.get("Host", ""))
-
     async def _websocket(self, request: Any) -> Any:
-        refusal = self._authorised(request)
+        refusal = self.guard.websocket_refusal(request)
         if refusal is not None:
             self.drops["refused"] += 1
             raise web.HTTPForbidden(text=f"refused: {refusal}")

@@ -41,8 +41,8 @@ __all__ = [
     "SECURITY_HEADERS",
     "ConnectionGate",
     "HostPolicy",
+    "RequestGuard",
     "content_security_policy",
-    "new_style_middleware",
     "origin_refusal",
     "split_host",
     "token_matches",
@@ -73,34 +73,23 @@ _LOOPBACK_NAMES = frozenset({"localhost"})
 _DEFAULT_PORTS = {"http": 80, "https": 443}
 
 
-def content_security_policy(host: str) -> str:
+def content_security_policy(host: str | None) -> str:
     """Build the page's Content-Security-Policy: itself only, its WebSocket on ``host``.
 
     Parameters
     ----------
-    host : str
-        The request's ``Host`` header, already checked by :class:`HostPolicy`.
+    host : str or None
+        The request's ``Host`` header, once :class:`HostPolicy` accepted it;
+        None: only ``'self'``.
 
     Returns
     -------
     str
     """
+    sockets = "" if host is None else f" ws://{host} wss://{host}"
     return ("default-src 'none'; script-src 'self'; style-src 'self'; img-src 'self'; "
-            f"connect-src 'self' ws://{host} wss://{host}; frame-ancestors 'none'; "
+            f"connect-src 'self'{sockets}; frame-ancestors 'none'; "
             "base-uri 'none'; form-action 'none'")
-
-
-def new_style_middleware(guard: Callable[[Any, Any], Any]) -> Callable[[Any, Any], Any]:
-    """Wrap ``guard(request, handler)`` as an aiohttp middleware (``@web.middleware``).
-
-    A bound method cannot carry the mark itself, and aiohttp is optional.
-    """
-
-    async def middleware(request: Any, handler: Any) -> Any:  # aiohttp passes handler=
-        return await guard(request, handler)
-
-    middleware.__middleware_version__ = 1  # type: ignore[attr-defined]
-    return middleware
 
 
 def split_host(value: Any) -> tuple[str, int | None] | None:
@@ -234,6 +223,62 @@ def token_matches(given: str, token: str) -> bool:
     """Compare a presented token with the server's in constant time; any text is safe."""
     return hmac.compare_digest(given.encode("utf-8", "surrogatepass"),
                                token.encode("utf-8", "surrogatepass"))
+
+
+class RequestGuard:
+    """The server's request checks, as an aiohttp middleware and response hook.
+
+    Parameters
+    ----------
+    hosts : HostPolicy
+    token : str or None
+        The secret a WebSocket request must present as ``?token=``.
+    drops : dict
+        The server's drop counts: ``bad_host`` and ``refused`` are counted here.
+
+    Attributes
+    ----------
+    port : int
+        The server's port, set once it is bound.
+    """
+
+    def __init__(self, hosts: HostPolicy, token: str | None, drops: dict[str, int]) -> None:
+        self.hosts, self.token, self.drops, self.port = hosts, token, drops, 0
+
+        async def middleware(request: Any, handler: Any) -> Any:  # aiohttp passes handler=
+            return await self._check_host(request, handler)
+
+        middleware.__middleware_version__ = 1  # type: ignore[attr-defined]  # @web.middleware
+        #: The middleware to give ``web.Application``.
+        self.middleware = middleware
+
+    async def _check_host(self, request: Any, handler: Any) -> Any:
+        """Refuse (403) a request whose ``Host`` does not name this server."""
+        from aiohttp import web
+
+        refusal = self._host_refusal(request)
+        if refusal is not None:
+            self.drops["bad_host"] += 1
+            return web.Response(status=403, text=f"refused: {refusal}")
+        return await handler(request)
+
+    def _host_refusal(self, request: Any) -> str | None:
+        transport = request.transport
+        sockname = transport.get_extra_info("sockname") if transport is not None else None
+        return self.hosts.refusal(request.headers.get("Host"), self.port,
+                                  sockname[0] if sockname else None)
+
+    async def add_headers(self, request: Any, response: Any) -> None:
+        """Add :data:`SECURITY_HEADERS` and the CSP to ``response`` (``on_response_prepare``)."""
+        response.headers.update(SECURITY_HEADERS)
+        host = request.headers.get("Host") if self._host_refusal(request) is None else None
+        response.headers["Content-Security-Policy"] = content_security_policy(host)
+
+    def websocket_refusal(self, request: Any) -> str | None:
+        """Why a WebSocket request is refused (token, Origin), or None."""
+        if self.token and not token_matches(request.query.get("token", ""), self.token):
+            return "missing or wrong token"
+        return origin_refusal(request.headers.get("Origin"), request.headers.get("Host", ""))
 
 
 class _Gate(asyncio.Protocol):
