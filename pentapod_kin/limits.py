@@ -84,9 +84,10 @@ MIN_FPS = 1.0
 MAX_FPS = 60.0
 MAX_ANIMATION_FRAMES = 3000
 
-#: Most points of one grid that the workspace plot or a terrain's height map
-#: evaluates (a 2,000 x 2,000 grid: the default robot's ground slice at 0.35 mm).
-MAX_GRID_POINTS = 4_000_000
+#: Most points of one grid that the workspace plot (each leg counted) or a
+#: terrain's height map evaluates: the default robot's maps at 1.1 mm, half
+#: the default step, take about 420 MB at this limit.
+MAX_GRID_POINTS = 2_000_000
 
 #: Most designs one design sweep evaluates: each walks for seconds of simulated
 #: time, so 10,000 designs already take hours.

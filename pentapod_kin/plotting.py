@@ -68,7 +68,9 @@ def _workspace_resolution(robot: Robot, resolution: Any, span: float) -> float:
     side = (reach + 0.04) * (robot.femur * 2 + robot.tibia + 0.06) / (step / 2) ** 2 * robot.n_legs
     if max(top, side) > MAX_GRID_POINTS:
         finest = step * math.sqrt(max(top, side) / MAX_GRID_POINTS)
-        raise ValueError(f"resolution must be at least {finest:.2g} m for this robot (at most "
+        unit = 10.0 ** (math.floor(math.log10(finest)) - 2)  # three digits, rounded up
+        finest = math.ceil(finest / unit) * unit
+        raise ValueError(f"resolution must be at least {finest:.3g} m for this robot (at most "
                          f"{MAX_GRID_POINTS} grid points, each leg counted), got {step:g}")
     return step
 

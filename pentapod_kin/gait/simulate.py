@@ -34,13 +34,16 @@ def max_ticks(n_legs: int) -> int:
     return min(MAX_TICKS, MAX_TRAJECTORY_BYTES // row_bytes - 1)
 
 
-def _as_commands(commands: Any) -> np.ndarray:
+def _as_commands(commands: Any, limit: int) -> np.ndarray:
     try:
         c = np.asarray(commands, dtype=np.float64)
     except (TypeError, ValueError) as exc:
         raise ValueError(f"commands must be a real (T, 3) array, got {commands!r:.80}") from exc
     if c.ndim != 2 or c.shape[1] != 3:
         raise ValueError(f"commands must have shape (T, 3), got shape {c.shape}")
+    if c.shape[0] > limit:
+        raise ValueError(f"commands must hold at most {limit} ticks (the trajectory is kept "
+                         f"in memory), got {c.shape[0]}")
     if not np.isfinite(c).all():
         bad = int(np.argwhere(~np.isfinite(c))[0, 0])
         raise ValueError(f"commands must be finite; row {bad} is {c[bad].tolist()}")
@@ -89,7 +92,7 @@ def simulate(robot: Robot, commands: Any, dt: float = 0.01, received: Any = None
     >>> walk.body.shape
     (101, 6)
     """
-    c = _as_commands(commands)
+    c = _as_commands(commands, max_ticks(check_robot(robot).n_legs))
     if received is None:
         fresh = np.ones(c.shape[0], dtype=np.bool_)
     else:
@@ -97,10 +100,6 @@ def simulate(robot: Robot, commands: Any, dt: float = 0.01, received: Any = None
         if fresh.dtype != np.bool_ or fresh.shape != (c.shape[0],):
             raise ValueError(f"received must be bool of shape ({c.shape[0]},), got "
                              f"{fresh.dtype} of shape {fresh.shape}")
-    limit = max_ticks(check_robot(robot).n_legs)
-    if c.shape[0] > limit:
-        raise ValueError(f"commands must hold at most {limit} ticks (the trajectory is kept "
-                         f"in memory), got {c.shape[0]}")
     planner = Planner(robot, dt, **options)
     rows = c.shape[0] + 1
     n = robot.n_legs
