@@ -133,6 +133,8 @@ def default_stance(coxa, femur, tibia, joint_limits):
     total = coxa + femur + tibia
     reach = np.arange(0.0, total + 1e-3, 1e-3)
     heights = np.arange(0.005, femur + tibia, 0.005)
+    if heights.size == 0:
+        raise ValueError(f"femur + tibia must reach below 5 mm to stand, got {femur + tibia:g} m")
     half_wedge = np.minimum((joint_limits[:, 0, 1] - joint_limits[:, 0, 0]) / 2, math.pi / 2)
     phi_lim, alpha_lim = joint_limits[:, 1], joint_limits[:, 2]
     best = (-1.0, float(heights[0]), np.full(joint_limits.shape[0], coxa + femur))

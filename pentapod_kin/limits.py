@@ -28,6 +28,7 @@ __all__ = [
     "MAX_JSON_DEPTH",
     "MAX_JSON_INT_DIGITS",
     "MAX_LEGS",
+    "MAX_LENGTH",
     "MAX_SIM_DT",
     "MAX_SWEEP_DESIGNS",
     "MAX_TELEOP_DT",
@@ -43,6 +44,11 @@ __all__ = [
 #: Most legs a robot may have: far beyond any walking robot, and small enough
 #: that deriving a robot's defaults and planning its walk stay quick.
 MAX_LEGS = 64
+
+#: Longest body radius and leg segment (coxa, femur, tibia) of a robot, metres:
+#: seven times the default leg. Deriving a robot's default stance searches a
+#: 1 mm grid over the leg's reach, under a second for 64 such legs.
+MAX_LENGTH = 1.0
 
 #: Largest robot (or servo map) JSON file read, bytes. A 64-leg robot with every
 #: array written out is about 20 kB.

@@ -32,7 +32,7 @@ from ._robot_defaults import (
     neutral_reach_at,
 )
 from ._scalars import integer, positive, received
-from .limits import MAX_LEGS
+from .limits import MAX_LEGS, MAX_LENGTH
 
 __all__ = ["JOINT_NAMES", "Robot", "default_joint_limits"]
 
@@ -91,12 +91,13 @@ class Robot:
     Parameters
     ----------
     n_legs : int, default 5
-        Number of legs, at least 3.
+        Number of legs, 3 to :data:`~pentapod_kin.limits.MAX_LEGS` (64).
     body_radius : float, default 0.10
         Radius of the circle the hips sit on by default, metres (the report's
-        200 mm body diameter).
+        200 mm body diameter), at most :data:`~pentapod_kin.limits.MAX_LENGTH`.
     coxa, femur, tibia : float, default 0.045, 0.075, 0.13
-        Segment lengths ``A``, ``B``, ``C`` of every leg, metres.
+        Segment lengths ``A``, ``B``, ``C`` of every leg, metres, at most
+        ``MAX_LENGTH`` (1 m) each.
     mount_angles : array-like, shape (n_legs,), optional
         Mount direction of each leg in the body frame, radians
         (counter-clockwise from x). Default ``i * 2*pi/n_legs``.
@@ -157,10 +158,10 @@ class Robot:
         neutral_feet: Any = None,
     ) -> None:
         n = integer(n_legs, "n_legs", low=3, high=MAX_LEGS)
-        body_radius = positive(body_radius, "body_radius")
-        coxa = positive(coxa, "coxa")
-        femur = positive(femur, "femur")
-        tibia = positive(tibia, "tibia")
+        body_radius = positive(body_radius, "body_radius", high=MAX_LENGTH)
+        coxa = positive(coxa, "coxa", high=MAX_LENGTH)
+        femur = positive(femur, "femur", high=MAX_LENGTH)
+        tibia = positive(tibia, "tibia", high=MAX_LENGTH)
         servo_speed = positive(servo_speed, "servo_speed")
         mass = positive(mass, "mass")
 
