@@ -106,7 +106,7 @@ def assert_refused(argv, capsys, match=None):
 def test_every_numeric_flag_refuses_hostile_values(argv, capsys):
     err = assert_refused(argv, capsys)
     flag = argv[-1].split("=")[0] if "=" in argv[-1] else argv[-2]
-    assert flag in err or "disabled_legs" in err, err
+    assert flag in err or flag.lstrip("-").replace("-", "_") in err, err  # the flag or option
 
 
 @pytest.mark.parametrize(("argv", "match"), [
@@ -114,7 +114,7 @@ def test_every_numeric_flag_refuses_hostile_values(argv, capsys):
     (["simulate", "--vx=-inf"], "argument --vx: must be a finite number in [-2, 2], got -inf"),
     (["simulate", "--vx", "1e4"], "must be a finite number in [-2, 2], got 10000.0"),
     (["simulate", "--seconds", "1e9"], "accepted: 1 to 1000000 ticks"),
-    (["simulate", "--seconds", "1e-9"], "is 0 ticks"),
+    (["simulate", "--seconds", "1e-9"], "is 1e-07 ticks; accepted: 1 to"),
     (["simulate", "--dt", "1e-9"], "--dt: must be a finite number in [0.0001, 0.1]"),
     (["simulate", "--dt", "10"], "--dt: must be a finite number in [0.0001, 0.1]"),
     (["simulate", "--seconds", "600", "--out", "a.gif"], "at most 3000 are written"),

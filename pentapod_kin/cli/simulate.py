@@ -75,11 +75,11 @@ def _ticks(args: argparse.Namespace, robot: Robot) -> int:
     """Count the walk's ticks; refuse none, or more than the limits, up front."""
     from ..gait.simulate import max_ticks
 
-    ticks = round(args.seconds / args.dt)
-    limit = max_ticks(robot.n_legs)
-    if not 1 <= ticks <= limit:
-        raise CliError(f"--seconds {args.seconds:g} at --dt {args.dt:g} is {ticks} ticks; "
+    ratio, limit = args.seconds / args.dt, max_ticks(robot.n_legs)
+    if not 0.5 <= ratio < limit + 0.5:  # compared as floats first: the ratio may be inf
+        raise CliError(f"--seconds {args.seconds} at --dt {args.dt} is {ratio:.6g} ticks; "
                        f"accepted: 1 to {limit} ticks ({limit * args.dt:g} s at this --dt)")
+    ticks = round(ratio)
     if args.out is not None and args.out.lower().endswith(".gif"):
         frames = math.ceil(args.seconds * args.fps)
         if frames > MAX_ANIMATION_FRAMES:

@@ -241,10 +241,11 @@ def walk(robot: Robot, heading: float, speed: float, duration: float = DEFAULT_D
 
     heading, speed = real(heading, "heading"), real(speed, "speed")
     duration, dt = positive(duration, "duration"), positive(dt, "dt")
+    limit = max_ticks(check_robot(robot).n_legs)
+    if duration / dt > limit:  # compared as floats: the ratio may be inf
+        raise ValueError(f"duration / dt must be at most {limit} ticks, got "
+                         f"{duration:g} / {dt:g} = {duration / dt:.4g}")
     ticks = max(2, round(duration / dt))
-    if ticks > max_ticks(check_robot(robot).n_legs):
-        raise ValueError(f"duration / dt must be at most {max_ticks(robot.n_legs)} ticks, got "
-                         f"{duration:g} / {dt:g} = {ticks}")
     command = np.array([speed * math.cos(heading), speed * math.sin(heading), 0.0])
     return simulate(robot, np.tile(command, (ticks, 1)), dt)
 
