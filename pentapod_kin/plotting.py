@@ -60,17 +60,18 @@ def _workspace_resolution(robot: Robot, resolution: Any, span: float) -> float:
     """``resolution`` checked: positive, and its grids within ``MAX_GRID_POINTS``.
 
     The ground slice evaluates every leg at each point of a square grid of
-    side ``2 span``; the side view a grid of half the step over the leg's reach.
+    side ``2 span``; the side view a grid of half the step over the leg's
+    plane. The finest accepted step follows from the geometry alone.
     """
     step = positive(resolution, "resolution")
-    reach = robot.coxa + robot.femur + robot.tibia
-    top = (2 * span / step + 2) ** 2 * robot.n_legs
-    side = (reach + 0.04) * (robot.femur * 2 + robot.tibia + 0.06) / (step / 2) ** 2 * robot.n_legs
-    if max(top, side) > MAX_GRID_POINTS:
-        finest = step * math.sqrt(max(top, side) / MAX_GRID_POINTS)
+    n = robot.n_legs
+    per_leg = MAX_GRID_POINTS / n
+    plane = (robot.coxa + robot.femur + robot.tibia + 0.04) * (2 * robot.femur + robot.tibia + 0.06)
+    finest = max(2 * float(span) / (math.sqrt(per_leg) - 2), 2 * math.sqrt(plane / per_leg))
+    if step < finest:
         unit = 10.0 ** (math.floor(math.log10(finest)) - 2)  # three digits, rounded up
-        finest = math.ceil(finest / unit) * unit
-        raise ValueError(f"resolution must be at least {finest:.3g} m for this robot (at most "
+        shown = math.ceil(finest / unit) * unit
+        raise ValueError(f"resolution must be at least {shown:.3g} m for this robot (at most "
                          f"{MAX_GRID_POINTS} grid points, each leg counted), got {step:g}")
     return step
 

@@ -121,7 +121,7 @@ def test_every_numeric_flag_refuses_hostile_values(argv, capsys):
     (["simulate", "--terrain", "rough:inf"], "bad terrain 'rough:inf'"),
     (["simulate", "--terrain", "rough:-1"], "max_height must be a non-negative"),
     (["simulate", "--terrain", "incline:nan"], "bad terrain"),
-    (["workspace", "--resolution", "1e-4"], "resolution must be at least 0.00111 m"),
+    (["workspace", "--resolution", "1e-4"], "resolution must be at least 0.00112 m"),
     (["workspace", "--resolution", "0"], "--resolution: must be a positive finite number"),
     (["design", "--steps", "100000"], "--steps: must be an integer in [1, 100]"),
     (["design", "--seconds", "0"], "--seconds: must be a finite number in [1, 600]"),
