@@ -72,6 +72,7 @@ function connect() {
     else if (msg.type === "hello") { teleop.hello = msg; setRole(msg.role); }
     else if (msg.type === "role") { setRole(msg.role); }
     else if (msg.type === "refused") { note(`refused: ${msg.reason}`); }
+    else if (msg.type === "fault") { note(`server fault, robot stopped: ${msg.reason}`); }
   };
   ws.onclose = () => {
     teleop.connected = false;
