@@ -56,10 +56,8 @@ import contextlib
 import json
 import logging
 import math
-import secrets
 import time
 from collections.abc import Iterable, Mapping
-from dataclasses import dataclass, field
 from importlib import resources
 from typing import Any
 
@@ -74,6 +72,7 @@ from .limits import MAX_TELEOP_DT, MIN_TELEOP_DT, TELEOP_DT_HEADROOM
 from .remote import Controller, Decoder, encode_pulse_frame
 from .robot import Robot
 from .servo import ServoMap
+from .teleop_clients import CLIENT_TIMEOUT_S, CONTROL_IDLE_S, Client, Clients
 from .teleop_security import HTTP_TIMEOUT_S, ConnectionGate, HostPolicy, RequestGuard
 
 try:
@@ -100,14 +99,6 @@ LOOPBACK_HOSTS = frozenset({"127.0.0.1", "::1", "localhost"})
 #: command frame is 20 bytes: anything between is dropped and counted.
 MAX_MESSAGE_BYTES = 1024
 
-#: Seconds without a frame after which the controlling client loses control
-#: to a client that waits (a phone put down, a page left open).
-CONTROL_IDLE_S = 30.0
-
-#: Seconds a client may leave the server's pings unanswered before it is
-#: disconnected; the server pings every third of that.
-CLIENT_TIMEOUT_S = 10.0
-
 _log = logging.getLogger(__name__)
 
 _STATIC_FILES = {
@@ -122,22 +113,6 @@ _WARM_UP_COMMAND = (0.1, 0.05, 0.3)
 
 #: Decimals kept in the state stream: 10 um and 10 urad, below what the view shows.
 _DECIMALS = 5
-
-
-@dataclass
-class _Client:
-    ws: Any
-    role: str
-    transport: Any = None
-    wake: asyncio.Event = field(default_factory=asyncio.Event)
-    message: str | None = None
-    sender: asyncio.Task | None = None
-    pinger: asyncio.Task | None = None
-    #: monotonic times: joined, last answer to a ping, last frame
-    joined: float = field(default_factory=time.monotonic)
-    alive: float = field(default_factory=time.monotonic)
-    last_frame: float = field(default_factory=time.monotonic)
-    ping: bytes = b""
 
 
 class TeleopServer:
@@ -224,8 +199,6 @@ class TeleopServer:
             raise ValueError(f"binding to {host!r} (not loopback) needs a token")
         state_hz = positive(state_hz, "state_hz")
         max_watchers = integer(max_watchers, "max_watchers", low=0)
-        self.idle_control_s = positive(idle_control_s, "idle_control_s")
-        self.client_timeout_s = positive(client_timeout_s, "client_timeout_s")
         self._http_timeout_s = positive(http_timeout_s, "http_timeout_s")
         self._warm_up = planner is None
         self._planner_options = {"command_timeout": command_timeout, **(planner_options or {})}
@@ -237,7 +210,6 @@ class TeleopServer:
         self.host = host
         self.port = port
         self.token = token
-        self.max_watchers = max_watchers
         self.decoder = Decoder()
         self.serial = serial
         if serial is not None and servo_map is None:
@@ -253,8 +225,10 @@ class TeleopServer:
         self.latest = self.controller.state
         self.ticks = 0
         self._publish_every = max(1, round(1.0 / (state_hz * self.dt)))
-        self._clients: list[_Client] = []
-        self._controlling: _Client | None = None
+        #: The connected clients and their roles (:mod:`pentapod_kin.teleop_clients`).
+        self.clients = Clients(max_watchers, positive(idle_control_s, "idle_control_s"),
+                               positive(client_timeout_s, "client_timeout_s"), self.drops,
+                               self.decoder.new_session)  # a new sender numbers afresh
         self._pulse_seq = 0
         self._runner: Any = None
         self._listener: Any = None
@@ -309,7 +283,7 @@ class TeleopServer:
                                                   reuse_address=True)
         self.port = self.guard.port = self._listener.sockets[0].getsockname()[1]
         self._tasks = [asyncio.create_task(self._control_loop()),
-                       asyncio.create_task(self._supervise_clients())]
+                       asyncio.create_task(self.clients.supervise())]
         return self.url
 
     async def close(self) -> None:
@@ -320,8 +294,7 @@ class TeleopServer:
                 await task
         if self._listener is not None:
             self._listener.close()
-        for client in list(self._clients):
-            client.transport.abort()
+        self.clients.abort_all()
         if self._runner is not None:
             await self._runner.cleanup()
 
@@ -346,7 +319,7 @@ class TeleopServer:
             self.ticks += 1
             if self.serial is not None:
                 self._forward_pulses(state.angles)
-            if self.ticks % self._publish_every == 0 and self._clients:
+            if self.ticks % self._publish_every == 0 and self.clients.all:
                 self._publish(state)
 
     def _on_fault(self, exc: Exception) -> None:
@@ -357,41 +330,7 @@ class TeleopServer:
         self.fault = f"{type(exc).__name__}: {exc}"[:200]
         _log.error("teleop: a control tick failed; frames are refused from now on and the "
                    "watchdog stops the robot", exc_info=exc)
-        message = json.dumps({"type": "fault", "reason": self.fault})
-        for client in self._clients:
-            client.message = message
-            client.wake.set()
-
-    async def _supervise_clients(self) -> None:
-        """Disconnect clients that answer no ping; hand an idle control to a waiting client."""
-        while True:
-            await asyncio.sleep(min(self.client_timeout_s, self.idle_control_s) / 4)
-            now = time.monotonic()
-            for client in list(self._clients):
-                if now - client.alive > self.client_timeout_s:
-                    self.drops["unresponsive"] += 1
-                    self._clients.remove(client)
-                    client.transport.abort()
-            controller = self._controlling
-            waiting = [c for c in self._clients if c.role == "watch"]
-            if controller is not None and waiting and (
-                    now - max(controller.last_frame, controller.joined) > self.idle_control_s):
-                self.drops["idle_control"] += 1
-                controller.role = "watch"
-                successor = min(waiting, key=lambda c: c.joined)
-                self._take_control(successor)
-                for client, granted in ((controller, False), (successor, True)):
-                    with contextlib.suppress(ConnectionError, RuntimeError):
-                        await client.ws.send_json({"type": "role", "role": client.role,
-                                                   "granted": granted})
-
-    async def _ping(self, client: _Client) -> None:
-        """Ping ``client`` every third of ``client_timeout_s``, a fresh payload each time."""
-        with contextlib.suppress(ConnectionError, RuntimeError):
-            while not client.ws.closed:
-                client.ping = secrets.token_bytes(8)
-                await client.ws.ping(client.ping)
-                await asyncio.sleep(self.client_timeout_s / 3)
+        self.clients.post_all(json.dumps({"type": "fault", "reason": self.fault}))
 
     def _forward_pulses(self, angles: np.ndarray) -> None:
         try:
@@ -423,8 +362,8 @@ class TeleopServer:
             "timed_out": self.controller.timed_out,
             "rate_hz": self.decoder.rate_hz(),
             "age_s": round(age, 3) if math.isfinite(age) else None,
-            "controlled": self._controlling is not None,
-            "watchers": sum(c.role == "watch" for c in self._clients),
+            "controlled": self.clients.controlling is not None,
+            "watchers": self.clients.watchers,
             "fault": self.fault,
             "counts": {**self.decoder.counts.as_dict(), **self.drops,
                        "ignored_walks": self.controller.ignored_walks,
@@ -432,10 +371,7 @@ class TeleopServer:
         }
 
     def _publish(self, state: Any) -> None:
-        message = json.dumps(self.state_message(state), allow_nan=False)
-        for client in self._clients:
-            client.message = message
-            client.wake.set()
+        self.clients.post_all(json.dumps(self.state_message(state), allow_nan=False))
 
     # ------------------------------------------------------------ HTTP
 
@@ -454,35 +390,21 @@ class TeleopServer:
         ws = web.WebSocketResponse(max_msg_size=MAX_MESSAGE_BYTES + 1, autoping=False)
         await ws.prepare(request)
         self.gate.upgraded(request.transport)
-        if self._controlling is None:
-            role = "control"
-        elif sum(c.role == "watch" for c in self._clients) < self.max_watchers:
-            role = "watch"
-        else:
-            self.drops["refused"] += 1
+        client = self.clients.join(ws, request.transport)
+        if client is None:
             await ws.send_json({"type": "refused", "reason": "too many clients"})
             await ws.close(code=1013, message=b"too many clients")
             return ws
-        client = _Client(ws, role, request.transport)
-        self._clients.append(client)
-        if role == "control":
-            self._take_control(client)
         await ws.send_json(self._hello(client))
-        client.sender = asyncio.create_task(self._send_states(client))
-        client.pinger = asyncio.create_task(self._ping(client))
+        self.clients.start(client)
         try:
             async for message in ws:
                 await self._on_message(client, message)
         finally:
-            if client in self._clients:
-                self._clients.remove(client)
-            if self._controlling is client:
-                self._controlling = None  # no fresh commands now: the watchdog stops the robot
-            client.sender.cancel()
-            client.pinger.cancel()
+            self.clients.leave(client)
         return ws
 
-    async def _on_message(self, client: _Client, message: Any) -> None:
+    async def _on_message(self, client: Client, message: Any) -> None:
         if message.type == WSMsgType.BINARY:
             client.last_frame = time.monotonic()
             self._on_frame(client, message.data)
@@ -491,12 +413,11 @@ class TeleopServer:
         elif message.type == WSMsgType.PING:
             await client.ws.pong(message.data)
         elif message.type == WSMsgType.PONG:
-            if message.data == client.ping:  # only the answer to our ping keeps a client
-                client.alive = time.monotonic()
+            client.on_pong(message.data)  # only the answer to our ping keeps a client
         elif message.type == WSMsgType.ERROR:
             self.drops["too_big"] += 1
 
-    def _hello(self, client: _Client) -> dict[str, Any]:
+    def _hello(self, client: Client) -> dict[str, Any]:
         c = self.controller
         return {
             "type": "hello",
@@ -509,13 +430,8 @@ class TeleopServer:
                       "stand_height": self.robot.stand_height},
         }
 
-    def _take_control(self, client: _Client) -> None:
-        client.role = "control"
-        self._controlling = client
-        self.decoder.new_session()  # a new sender numbers its frames afresh
-
-    def _on_frame(self, client: _Client, data: bytes) -> None:
-        if client is not self._controlling:
+    def _on_frame(self, client: Client, data: bytes) -> None:
+        if client is not self.clients.controlling:
             self.drops["from_watcher"] += 1
             return
         if self.fault is not None:  # no commands after a fault: the watchdog stops the robot
@@ -525,7 +441,7 @@ class TeleopServer:
         if command is not None:
             self.controller.submit(command)
 
-    async def _on_text(self, client: _Client, text: str) -> None:
+    async def _on_text(self, client: Client, text: str) -> None:
         try:
             request = parse_json(text)  # depth-checked: no recursion on "[[[[..."
         except ValueError:
@@ -533,17 +449,10 @@ class TeleopServer:
         if not isinstance(request, dict) or request.get("type") != "claim":
             self.drops["malformed_text"] += 1
             return
-        granted = self._controlling is None
+        granted = self.clients.controlling is None
         if granted:
-            self._take_control(client)
+            self.clients.take_control(client)
         await client.ws.send_json({"type": "role", "role": client.role, "granted": granted})
-
-    async def _send_states(self, client: _Client) -> None:
-        with contextlib.suppress(ConnectionError, RuntimeError):
-            while not client.ws.closed:
-                await client.wake.wait()
-                client.wake.clear()
-                await client.ws.send_str(client.message)
 
 
 def open_serial(port: str, baud: int, dt: float) -> Any:

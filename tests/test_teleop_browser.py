@@ -166,7 +166,7 @@ def test_drag_joystick_walks_and_closing_the_page_stops(browser, server, tmp_pat
     assert browser.save_screenshot(shot)
 
     browser.close()  # close the page with the finger still on the joystick
-    wait_for(lambda: server._controlling is None, "the server to see the page go")
+    wait_for(lambda: server.clients.controlling is None, "the server to see the page go")
     wait_for(lambda: server.controller.timed_out and not server.latest.velocity.any(),
              "the watchdog to stop the robot")
     wait_for(lambda: server.latest.contact.all(), "every foot down")
