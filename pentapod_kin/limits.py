@@ -19,8 +19,13 @@ them but beyond what the robot can do walks as fast as the robot can.
 from __future__ import annotations
 
 __all__ = [
+    "CLIENT_TIMEOUT_S",
+    "CONTROL_IDLE_S",
+    "HTTP_TIMEOUT_S",
     "LONG_RUN_TICKS",
     "MAX_ANIMATION_FRAMES",
+    "MAX_CONNECTIONS",
+    "MAX_CONNECTIONS_PER_ADDRESS",
     "MAX_DESIGN_DURATION",
     "MAX_FPS",
     "MAX_GRID_POINTS",
@@ -29,12 +34,13 @@ __all__ = [
     "MAX_JSON_INT_DIGITS",
     "MAX_LEGS",
     "MAX_LENGTH",
+    "MAX_MESSAGE_BYTES",
     "MAX_SIM_DT",
     "MAX_SWEEP_DESIGNS",
     "MAX_TELEOP_DT",
     "MAX_TICKS",
-    "MIN_DESIGN_DURATION",
     "MAX_TRAJECTORY_BYTES",
+    "MIN_DESIGN_DURATION",
     "MIN_FPS",
     "MIN_SIM_DT",
     "MIN_TELEOP_DT",
@@ -112,6 +118,32 @@ MAX_TELEOP_DT = 0.1
 #: (thirty times the default) is already an hour per design.
 MIN_DESIGN_DURATION = 1.0
 MAX_DESIGN_DURATION = 600.0
+
+#: Largest WebSocket message the teleop server reads, bytes; a bigger one
+#: closes its connection. A command frame is 20 bytes: anything between is
+#: dropped and counted.
+MAX_MESSAGE_BYTES = 1024
+
+#: Connections one client address may hold on the teleop server at once: a
+#: browser opens up to six for a page, plus the WebSocket; more from one
+#: address are closed at once.
+MAX_CONNECTIONS_PER_ADDRESS = 16
+
+#: Connections the teleop server holds at once, from every address together.
+MAX_CONNECTIONS = 128
+
+#: Seconds a teleop connection may take to send its request headers and, for
+#: the WebSocket, finish the handshake; an HTTP connection is closed this long
+#: after it opened (a browser reconnects for the next file it needs).
+HTTP_TIMEOUT_S = 10.0
+
+#: Seconds without a frame after which the controlling teleop client loses
+#: control to a client that waits (a phone put down, a page left open).
+CONTROL_IDLE_S = 30.0
+
+#: Seconds a teleop client may leave the server's pings unanswered before it
+#: is disconnected; the server pings every third of that.
+CLIENT_TIMEOUT_S = 10.0
 
 #: The teleop server also times the planner's warm-up ticks on this machine and
 #: refuses a ``dt`` shorter than this many times the mean tick: the rest of the

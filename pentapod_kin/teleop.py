@@ -68,12 +68,20 @@ from ._jsonfile import parse_json
 from ._scalars import integer, positive, real
 from .gait import Planner
 from .kinematics import leg_points
-from .limits import MAX_TELEOP_DT, MIN_TELEOP_DT, TELEOP_DT_HEADROOM
+from .limits import (
+    CLIENT_TIMEOUT_S,
+    CONTROL_IDLE_S,
+    HTTP_TIMEOUT_S,
+    MAX_MESSAGE_BYTES,
+    MAX_TELEOP_DT,
+    MIN_TELEOP_DT,
+    TELEOP_DT_HEADROOM,
+)
 from .remote import Controller, Decoder, encode_pulse_frame
 from .robot import Robot
 from .servo import ServoMap
-from .teleop_clients import CLIENT_TIMEOUT_S, CONTROL_IDLE_S, Client, Clients
-from .teleop_security import HTTP_TIMEOUT_S, ConnectionGate, HostPolicy, RequestGuard
+from .teleop_clients import Client, Clients
+from .teleop_security import ConnectionGate, HostPolicy, RequestGuard
 
 try:
     from aiohttp import WSMsgType, web
@@ -94,10 +102,6 @@ DEFAULT_PORT = 8765
 
 #: Hosts that only this machine can reach: no token needed.
 LOOPBACK_HOSTS = frozenset({"127.0.0.1", "::1", "localhost"})
-
-#: Largest WebSocket message read; a bigger one closes its connection. A
-#: command frame is 20 bytes: anything between is dropped and counted.
-MAX_MESSAGE_BYTES = 1024
 
 _log = logging.getLogger(__name__)
 

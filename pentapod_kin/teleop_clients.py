@@ -23,15 +23,9 @@ from collections.abc import Callable
 from dataclasses import dataclass, field
 from typing import Any
 
+from .limits import CLIENT_TIMEOUT_S, CONTROL_IDLE_S
+
 __all__ = ["CLIENT_TIMEOUT_S", "CONTROL_IDLE_S", "Client", "Clients"]
-
-#: Seconds without a frame after which the controlling client loses control
-#: to a client that waits (a phone put down, a page left open).
-CONTROL_IDLE_S = 30.0
-
-#: Seconds a client may leave the server's pings unanswered before it is
-#: disconnected; the server pings every third of that.
-CLIENT_TIMEOUT_S = 10.0
 
 
 @dataclass

@@ -34,6 +34,8 @@ from collections.abc import Callable, Iterable
 from typing import Any
 from urllib.parse import urlsplit
 
+from .limits import HTTP_TIMEOUT_S, MAX_CONNECTIONS, MAX_CONNECTIONS_PER_ADDRESS
+
 __all__ = [
     "HTTP_TIMEOUT_S",
     "MAX_CONNECTIONS",
@@ -47,18 +49,6 @@ __all__ = [
     "split_host",
     "token_matches",
 ]
-
-#: Connections one client address may hold at once: a browser opens up to six
-#: for a page, plus the WebSocket; more from one address are closed at once.
-MAX_CONNECTIONS_PER_ADDRESS = 16
-
-#: Connections the server holds at once, from every address together.
-MAX_CONNECTIONS = 128
-
-#: Seconds a connection may take to send its request headers and, for the
-#: WebSocket, finish the handshake; an HTTP connection is closed this long
-#: after it opened (a browser reconnects for the next file it needs).
-HTTP_TIMEOUT_S = 10.0
 
 #: Headers of every response: no framing by another site, no type sniffing,
 #: no token leaking in a Referer.
