@@ -26,7 +26,7 @@ from typing import Any
 
 import numpy as np
 
-__all__ = ["integer", "leg_indices", "non_negative", "one_of", "positive", "real", "received"]
+__all__ = ["integer", "leg_indices", "non_negative", "one_of", "positive", "real"]
 
 
 #: Short reprs for messages: a huge or deeply nested value is summarised, never recursed into.
@@ -34,14 +34,8 @@ _SHORT = reprlib.Repr()
 _SHORT.maxlevel, _SHORT.maxstring, _SHORT.maxother, _SHORT.maxlong = 3, 60, 80, 40
 
 
-def received(value: Any) -> str:
-    """``value`` for an error message, cut short: a user may pass anything.
-
-    Returns
-    -------
-    str
-        At most 80 characters.
-    """
+def _received(value: Any) -> str:
+    """``value`` for an error message, cut short: a user may pass anything."""
     text = _SHORT.repr(value)
     return text if len(text) <= 80 else text[:77] + "..."
 
@@ -60,12 +54,12 @@ def _as_real(value: Any, name: str) -> float:
     if isinstance(value, np.ndarray) and value.shape == ():
         value = value[()]
     if not isinstance(value, numbers.Real):
-        raise ValueError(f"{name} must be a real number, got {received(value)}")
+        raise ValueError(f"{name} must be a real number, got {_received(value)}")
     try:
         return float(value)
     except (OverflowError, ValueError):  # an integer too large for a float
         raise ValueError(f"{name} must be a real number of float range, got "
-                         f"{received(value)}") from None
+                         f"{_received(value)}") from None
 
 
 def _interval(low: float, high: float, low_open: bool, high_open: bool) -> str:
@@ -103,7 +97,7 @@ def real(value: Any, name: str, *, low: float = -math.inf, high: float = math.in
     if not math.isfinite(v) or v < low or v > high or (low_open and v == low) or (
             high_open and v == high):
         raise ValueError(f"{name} must be {_accepted(low, high, low_open, high_open)}, got "
-                         f"{received(value)}")
+                         f"{_received(value)}")
     return v
 
 
@@ -138,12 +132,12 @@ def integer(value: Any, name: str, *, low: int | None = None, high: int | None =
         If ``value`` is a bool, not an integer, or out of range.
     """
     if isinstance(value, (bool, np.bool_)) or not isinstance(value, numbers.Integral):
-        raise ValueError(f"{name} must be an integer, got {received(value)}")
+        raise ValueError(f"{name} must be an integer, got {_received(value)}")
     v = int(value)
     if (low is not None and v < low) or (high is not None and v > high):
         lo = "-inf" if low is None else str(low)
         hi = "inf" if high is None else str(high)
-        raise ValueError(f"{name} must be an integer in [{lo}, {hi}], got {received(value)}")
+        raise ValueError(f"{name} must be an integer in [{lo}, {hi}], got {_received(value)}")
     return v
 
 
@@ -157,7 +151,7 @@ def one_of(value: Any, name: str, choices: Iterable[str]) -> str:
     """
     options = tuple(choices)
     if not isinstance(value, str) or value not in options:
-        raise ValueError(f"{name} must be one of {options}, got {received(value)}")
+        raise ValueError(f"{name} must be one of {options}, got {_received(value)}")
     return value
 
 
@@ -166,7 +160,7 @@ def leg_indices(legs: Any, n_legs: int, name: str = "disabled_legs") -> tuple[in
     try:
         values = [operator.index(leg) for leg in legs]
     except TypeError:
-        raise ValueError(f"{name} must be a sequence of leg indices, got {received(legs)}"
+        raise ValueError(f"{name} must be a sequence of leg indices, got {_received(legs)}"
                          ) from None
     if len(set(values)) != len(values) or not all(0 <= v < n_legs for v in values):
         raise ValueError(f"{name} must be distinct indices in [0, {n_legs}), got {values}")

@@ -31,7 +31,7 @@ from ._robot_defaults import (
     default_stance,
     neutral_reach_at,
 )
-from ._scalars import integer, positive, received
+from ._scalars import _received, integer, positive
 from .limits import MAX_LEGS, MAX_LENGTH
 
 __all__ = ["JOINT_NAMES", "Robot", "default_joint_limits"]
@@ -77,7 +77,7 @@ def _as_float_array(value: Any, name: str, shape: tuple[int, ...]) -> np.ndarray
         a = np.asarray(value, dtype=np.float64)
     except (TypeError, ValueError, OverflowError) as exc:  # overflow: an integer beyond float
         raise ValueError(f"{name} must be a real array of shape {shape}, got "
-                         f"{received(value)}") from exc
+                         f"{_received(value)}") from exc
     if a.shape != shape:
         raise ValueError(f"{name} must have shape {shape}, got shape {a.shape}")
     if not np.all(np.isfinite(a)):

@@ -115,7 +115,7 @@ def test_cli_firmware_errors_are_one_line(tmp_path, capsys):
     bad_file.write_text("{")
     for argv, match in (
         (["--robot", str(robot_file), "--servo-map", str(map_file)], "for another robot"),
-        (["--servo-map", str(bad_file)], "is not valid JSON"),
+        (["--servo-map", str(bad_file)], "is refused: not valid JSON"),
         (["--servo-map", str(tmp_path / "missing.json")], "cannot read servo map file"),
     ):
         assert main(["firmware", "--out", str(tmp_path / "fw"), *argv]) == 2

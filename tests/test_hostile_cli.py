@@ -182,6 +182,20 @@ def test_hostile_robot_files_are_refused(tmp_path, capsys, content, match):
     assert_refused(["robot", "--robot", _write(tmp_path, content)], capsys, match)
 
 
+@pytest.mark.parametrize(("content", "match"), [
+    ("[" * 5000, "nested 5000 deep"),
+    (b"\xff\xfe", "not UTF-8"),
+    ('{"robot": {"n_legs": ' + "9" * 500 + "}}", "an integer of 500 digits"),
+    ('{"robot": {"coxa": 1e300}}', "coxa must be a finite number in (0, 1]"),
+    ('{"offsets": NaN}', None),
+    ("[]", None),
+])
+def test_hostile_servo_map_files_are_refused(tmp_path, capsys, content, match):
+    argv = ["firmware", "--out", str(tmp_path / "fw"), "--servo-map", _write(tmp_path, content)]
+    assert_refused(argv, capsys, match)
+    assert not (tmp_path / "fw").exists()
+
+
 _HOSTILE_VALUES = st.one_of(
     st.sampled_from([math.nan, math.inf, -math.inf, 0, 0.0, -1, -1e-300, 1e300, 10**400,
                      -(10**400), True, None, "", "5", b"5", [], {}, [[[]]], 1j]),

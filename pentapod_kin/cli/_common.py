@@ -15,7 +15,7 @@ from collections.abc import Callable
 from typing import TYPE_CHECKING, Any, NoReturn
 
 from .._jsonfile import read_json
-from .._scalars import integer, real, received
+from .._scalars import _received, integer, real
 from ..robot import Robot
 
 if TYPE_CHECKING:
@@ -107,7 +107,7 @@ def _as_float(text: str) -> float:
     try:
         return float(text)
     except ValueError:
-        raise argparse.ArgumentTypeError(f"not a number: {received(text)}") from None
+        raise argparse.ArgumentTypeError(f"not a number: {_received(text)}") from None
 
 
 def finite_float(text: str) -> float:
@@ -143,7 +143,7 @@ def int_in(low: int, high: int) -> Callable[[str], int]:
         try:
             value = int(text)
         except ValueError:  # also an integer of more digits than Python converts
-            raise argparse.ArgumentTypeError(f"not an integer: {received(text)}") from None
+            raise argparse.ArgumentTypeError(f"not an integer: {_received(text)}") from None
         try:
             return integer(value, "value", low=low, high=high)
         except ValueError as exc:
@@ -182,7 +182,7 @@ def parse_terrain(text: str) -> Terrain:
         if name == "rough" and len(values) <= 1:
             return terrain.random_blocks(max_height=values[0] if values else 0.02)
     except (ValueError, argparse.ArgumentTypeError) as exc:
-        raise argparse.ArgumentTypeError(f"bad terrain {received(text)}: {exc}") from None
+        raise argparse.ArgumentTypeError(f"bad terrain {_received(text)}: {exc}") from None
     raise argparse.ArgumentTypeError(
         f"unknown terrain {text!r}; use flat, incline:GRADE[:HEADING_DEG] or rough[:MAX_HEIGHT_M]"
     )

@@ -3,8 +3,8 @@
 from __future__ import annotations
 
 import argparse
-import json
 
+from .._jsonfile import read_json
 from ..robot import Robot
 from ._common import CliError, add_subcommand
 
@@ -32,13 +32,14 @@ def cmd_firmware(args: argparse.Namespace, robot: Robot) -> None:
         servo_map = ServoMap(robot)
     else:
         try:
-            with open(args.servo_map, encoding="utf-8") as fh:
-                servo_map = ServoMap.from_dict(json.load(fh))
+            data = read_json(args.servo_map)
         except OSError as exc:
             raise CliError(f"cannot read servo map file {args.servo_map}: "
                            f"{exc.strerror}") from None
-        except json.JSONDecodeError as exc:
-            raise CliError(f"servo map file {args.servo_map} is not valid JSON: {exc}") from None
+        except ValueError as exc:
+            raise CliError(f"servo map file {args.servo_map} is refused: {exc}") from None
+        try:
+            servo_map = ServoMap.from_dict(data)
         except (TypeError, ValueError) as exc:
             raise CliError(f"servo map file {args.servo_map}: {exc}") from None
         if args.robot is not None and servo_map.robot != robot:
