@@ -12,7 +12,9 @@ from __future__ import annotations
 
 import itertools
 import json
+import os
 import re
+import stat
 from typing import Any
 
 from .limits import MAX_JSON_BYTES, MAX_JSON_DEPTH, MAX_JSON_INT_DIGITS
@@ -72,10 +74,13 @@ def read_json(path: str) -> Any:
     OSError
         If the file cannot be read.
     ValueError
-        One line saying why the content is refused (size, encoding, depth,
-        integer length, syntax).
+        One line saying why the content is refused (not a regular file, size,
+        encoding, depth, integer length, syntax).
     """
-    with open(path, "rb") as fh:
+    fd = os.open(path, os.O_RDONLY | getattr(os, "O_NONBLOCK", 0))  # a FIFO must not block
+    with os.fdopen(fd, "rb") as fh:
+        if not stat.S_ISREG(os.fstat(fd).st_mode):
+            raise ValueError("not a regular file")
         data = fh.read(MAX_JSON_BYTES + 1)
     if len(data) > MAX_JSON_BYTES:
         raise ValueError(f"larger than {MAX_JSON_BYTES} bytes, the most accepted")

@@ -181,6 +181,14 @@ def test_hostile_robot_files_are_refused(tmp_path, capsys, content, match):
     assert_refused(["robot", "--robot", _write(tmp_path, content)], capsys, match)
 
 
+def test_a_robot_file_that_is_no_file_never_blocks(tmp_path, capsys):
+    fifo = tmp_path / "fifo"
+    os.mkfifo(fifo)  # reading it would wait for a writer forever
+    assert_refused(["robot", "--robot", str(fifo)], capsys, "not a regular file")
+    assert_refused(["robot", "--robot", "/dev/zero"], capsys, "not a regular file")
+    assert_refused(["robot", "--robot", str(tmp_path)], capsys, "cannot read robot file")
+
+
 @pytest.mark.parametrize(("content", "match"), [
     ("[" * 5000, "nested 5000 deep"),
     (b"\xff\xfe", "not UTF-8"),
