@@ -343,3 +343,15 @@ def test_teleop_dt_bounds():
     for dt in (1e-9, 0.0, 1e9, float("nan")):
         with pytest.raises(ValueError, match=r"dt must be a finite number in \[0.002, 0.1\]"):
             TeleopServer(ROBOT, dt=dt)
+
+
+def test_a_dt_this_machine_cannot_keep_up_with_is_refused(monkeypatch):
+    monkeypatch.setattr(teleop, "TELEOP_DT_HEADROOM", 1e9)  # as if each tick took ages
+
+    async def start():
+        server = TeleopServer(ROBOT, port=0)
+        with pytest.raises(ValueError, match=r"dt must be at least .* s on this machine"):
+            await server.start()
+        assert server.gate is None  # refused before binding
+
+    asyncio.run(start())
