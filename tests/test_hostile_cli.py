@@ -143,6 +143,18 @@ def test_a_command_beyond_the_robot_walks_as_fast_as_it_can_and_says_so(capsys):
     assert distance > 0.3 and "walked as fast as it can" in out  # never a silent 0 m walk
 
 
+def test_a_long_walk_says_so_and_shows_progress(capsys):
+    from pentapod_kin.cli.simulate import _progress
+
+    assert _progress(limits.LONG_RUN_TICKS - 1, 299.99) is None
+    progress = _progress(limits.LONG_RUN_TICKS, 300.0)
+    assert "this takes a while" in capsys.readouterr().out
+    progress(1000, limits.LONG_RUN_TICKS)
+    progress(limits.LONG_RUN_TICKS, limits.LONG_RUN_TICKS)
+    err = capsys.readouterr().err
+    assert "simulating [#" in err and f"{limits.LONG_RUN_TICKS}/{limits.LONG_RUN_TICKS}" in err
+
+
 def test_out_without_extension_says_what_it_wrote(tmp_path, capsys):
     target = tmp_path / "noext"
     assert main(["simulate", "--seconds", "0.2", "--out", str(target)]) == 0
@@ -247,6 +259,12 @@ def test_simulate_refuses_too_many_ticks_before_allocating():
     assert max_ticks(64) < limits.MAX_TICKS and max_ticks(5) == limits.MAX_TICKS
     with pytest.raises(ValueError, match="at most"):
         simulate(many_legs, np.broadcast_to(np.zeros(3), (max_ticks(64) + 1, 3)))
+
+
+def test_simulate_reports_progress():
+    calls = []
+    simulate(pk.Robot(), np.zeros((2500, 3)), progress=lambda done, total: calls.append(done))
+    assert calls == [1000, 2000, 2500]
 
 
 @pytest.mark.parametrize("dt", [0.0, -1.0, math.nan, math.inf, True, "0.01", None])
