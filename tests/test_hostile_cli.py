@@ -12,7 +12,6 @@ import math
 import os
 import subprocess
 import sys
-import threading
 import time
 
 import numpy as np
@@ -220,7 +219,7 @@ _HOSTILE_VALUES = st.one_of(
                      -(10**400), True, None, "", "5", b"5", [], {}, [[[]]], 1j]),
     st.integers(), st.floats(), st.text(max_size=5),
     st.lists(st.floats(), max_size=6), st.lists(st.lists(st.integers(), max_size=4), max_size=6),
-    st.recursive(st.floats(), lambda inner: st.lists(inner, max_size=3), max_leaves=20),
+    st.lists(st.lists(st.lists(st.floats(), max_size=3), max_size=3), max_size=3),
 )
 _FIELDS = ["n_legs", "body_radius", "coxa", "femur", "tibia", "mount_angles", "hip_positions",
            "joint_limits", "servo_speed", "mass", "stand_height", "neutral_feet"]
@@ -305,25 +304,30 @@ SIZE_CASES = [
 ]
 
 
+#: The child runs the CLI and prints its peak memory, VmHWM: of its own address
+#: space only (a forked child's ru_maxrss counts the parent it was forked from).
+_CHILD = """
+import sys
+from pentapod_kin.cli import main
+status = main(sys.argv[1:])
+peak = [line for line in open("/proc/self/status") if line.startswith("VmHWM:")]
+print(int(peak[0].split()[1]) * 1024)
+sys.exit(status)
+"""
+
+
 def _peak_rss(argvs):
     """Run the CLI in one child per argv, side by side; (status, stderr, peak RSS bytes) each."""
-    children = [subprocess.Popen([sys.executable, "-m", "pentapod_kin", *argv],
-                                 stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
-                for argv in argvs]
-    killers = [threading.Timer(60.0, child.kill) for child in children]  # a hang fails
-    for killer in killers:
-        killer.start()
+    children = [subprocess.Popen([sys.executable, "-c", _CHILD, *argv], stdout=subprocess.PIPE,
+                                 stderr=subprocess.PIPE, text=True) for argv in argvs]
     results = []
     try:
         for child in children:
-            err = child.stderr.read()
-            _, status, usage = os.wait4(child.pid, 0)  # this child's own peak, in kB
-            child.returncode = os.waitstatus_to_exitcode(status)
-            results.append((child.returncode, err, usage.ru_maxrss * 1024))
+            out, err = child.communicate(timeout=60)  # a hang fails
+            results.append((child.returncode, err, int(out)))
     finally:
-        for killer, child in zip(killers, children, strict=True):
-            killer.cancel()
-            child.stderr.close()
+        for child in children:
+            child.kill()
     return results
 
 
