@@ -415,7 +415,8 @@ class TeleopServer:
         elif message.type == WSMsgType.TEXT:
             await self._on_text(client, message.data)
         elif message.type == WSMsgType.PING:
-            await client.ws.pong(message.data)
+            with contextlib.suppress(ConnectionError, RuntimeError):  # a closing link
+                await client.ws.pong(message.data)
         elif message.type == WSMsgType.PONG:
             client.on_pong(message.data)  # only the answer to our ping keeps a client
         elif message.type == WSMsgType.ERROR:
