@@ -85,23 +85,47 @@ def status(line):
     return int(line.split()[1]) if line.startswith(b"HTTP/") else None
 
 
+class Peer:
+    """A well-behaved WebSocket client: it reads all the time (so it answers pings)."""
+
+    def __init__(self, ws):
+        self.ws, self.messages = ws, asyncio.Queue()
+        self.reader = asyncio.create_task(self._read())
+        self.send_bytes, self.send_str = ws.send_bytes, ws.send_str
+
+    async def _read(self):
+        with contextlib.suppress(aiohttp.ClientConnectionResetError, ConnectionError):
+            async for message in self.ws:  # receive() answers the server's pings
+                if message.type == aiohttp.WSMsgType.TEXT:
+                    self.messages.put_nowait(message.json())
+        self.messages.put_nowait(None)
+
+    @property
+    def closed(self):
+        return self.ws.closed
+
+    async def close(self):
+        await self.ws.close()
+        self.reader.cancel()
+
+
 async def well_behaved(server, http):
     """A good client: the page loads and a WebSocket says hello."""
     async with http.get(f"http://127.0.0.1:{server.port}/") as response:
         assert response.status == 200
-    ws = await http.ws_connect(f"ws://127.0.0.1:{server.port}/ws")
-    hello = await asyncio.wait_for(ws.receive_json(), PATIENCE)
-    assert hello["type"] == "hello"
-    return ws
+    peer = Peer(await http.ws_connect(f"ws://127.0.0.1:{server.port}/ws"))
+    assert (await next_of(peer, "hello"))["type"] == "hello"
+    return peer
 
 
-async def next_of(ws, kind, patience=PATIENCE):
+async def next_of(peer, kind, patience=PATIENCE):
+    """The next message of type ``kind`` that ``peer`` reads; None once it is closed."""
     async def wait():
         while True:
-            message = await ws.receive()
-            if message.type != aiohttp.WSMsgType.TEXT:
+            data = await peer.messages.get()
+            if data is None:
+                peer.messages.put_nowait(None)
                 return None
-            data = message.json()
             if data["type"] == kind:
                 return data
 
@@ -138,7 +162,7 @@ async def test_allowed_host_and_a_token_on_loopback():
         assert status(await raw(server, good)) == 200
         no_token = f"GET /ws HTTP/1.1\r\nHost: 127.0.0.1:{port}\r\n{_HANDSHAKE}\r\n"
         assert status(await raw(server, no_token)) == 403
-        ws = await http.ws_connect(f"ws://127.0.0.1:{port}/ws?token=t0ken")
+        ws = Peer(await http.ws_connect(f"ws://127.0.0.1:{port}/ws?token=t0ken"))
         assert (await next_of(ws, "hello"))["role"] == "control"
         await ws.close()
 
@@ -202,7 +226,7 @@ async def test_malformed_origin_token_and_headers_get_a_4xx():
             assert code is not None and 400 <= code < 500, (request[:60], code)
         host_bytes = f"GET / HTTP/1.1\r\nHost: \xc3\xa9:{port}\r\n\r\n".encode("latin-1")
         assert 400 <= status(await raw(server, host_bytes)) < 500
-        ws = await http.ws_connect(f"ws://127.0.0.1:{port}/ws?token=s3cret")
+        ws = Peer(await http.ws_connect(f"ws://127.0.0.1:{port}/ws?token=s3cret"))
         assert (await next_of(ws, "hello"))["type"] == "hello"
         await ws.close()
 
@@ -220,9 +244,7 @@ async def test_malformed_and_oversized_messages():
                                        PATIENCE)
         assert state["counts"]["malformed_text"] == 3 and state["counts"]["oversized"] == 1
         await ws.send_bytes(bytes(teleop.MAX_MESSAGE_BYTES + 1))  # over 1024: closed
-        with contextlib.suppress(aiohttp.ClientConnectionResetError):  # answering a ping
-            while (await ws.receive()).type == aiohttp.WSMsgType.TEXT:
-                pass
+        await asyncio.wait_for(ws.reader, PATIENCE)
         await asyncio.wait_for(_until(lambda: server.drops["too_big"] == 1), PATIENCE)
         ws = await well_behaved(server, http)
         await ws.close()
@@ -239,7 +261,7 @@ async def _state_where(ws, predicate):
 async def test_an_idle_controller_loses_control_to_a_waiting_client():
     async with serve() as (server, http):
         idle = await well_behaved(server, http)
-        waiting = await http.ws_connect(f"ws://127.0.0.1:{server.port}/ws")
+        waiting = Peer(await http.ws_connect(f"ws://127.0.0.1:{server.port}/ws"))
         assert (await next_of(waiting, "hello"))["role"] == "watch"
         granted = await next_of(waiting, "role", patience=3.0)
         assert granted == {"type": "role", "role": "control", "granted": True}
@@ -264,7 +286,7 @@ async def test_pong_only_clients_lose_their_slot():
                 await asyncio.sleep(0.1)
 
         pongs = asyncio.create_task(pong_without_reading())
-        refused = await http.ws_connect(url)  # every slot is held
+        refused = Peer(await http.ws_connect(url))  # every slot is held
         assert (await next_of(refused, "refused")) is not None
         await asyncio.wait_for(_until(lambda: server.drops["unresponsive"] == 3), PATIENCE)
         pongs.cancel()
