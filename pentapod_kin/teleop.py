@@ -81,7 +81,7 @@ from .remote import Controller, Decoder, encode_pulse_frame
 from .robot import Robot
 from .servo import ServoMap
 from .teleop_clients import Client, Clients
-from .teleop_security import ConnectionGate, HostPolicy, RequestGuard
+from .teleop_security import ConnectionGate, HostPolicy, RequestGuard, RequestLog
 
 try:
     from aiohttp import WSMsgType, web
@@ -221,8 +221,8 @@ class TeleopServer:
         self.servo_map = servo_map
         #: Dropped messages by kind, beside the decoder's frame counts.
         self.drops = {"from_watcher": 0, "malformed_text": 0, "too_big": 0, "refused": 0,
-                      "serial_errors": 0, "bad_host": 0, "idle_control": 0, "unresponsive": 0,
-                      "faults": 0}
+                      "serial_errors": 0, "bad_host": 0, "bad_request": 0, "idle_control": 0,
+                      "unresponsive": 0, "faults": 0}
         #: Why the control loop stopped trusting its ticks, once one raised; None until then.
         self.fault: str | None = None
         #: The newest state, world frame (replaced whole each tick, safe to read).
@@ -279,7 +279,8 @@ class TeleopServer:
                                  f"{tick * 1e3:.2f} ms), got {self.dt:g}")
         self._runner = web.AppRunner(self.app, handle_signals=False, shutdown_timeout=1.0,
                                      keepalive_timeout=self._http_timeout_s,
-                                     max_line_size=4096, max_field_size=4096)
+                                     max_line_size=4096, max_field_size=4096,
+                                     logger=RequestLog(self.drops))
         await self._runner.setup()
         self.gate = ConnectionGate(self._runner.server, timeout_s=self._http_timeout_s)
         loop = asyncio.get_running_loop()

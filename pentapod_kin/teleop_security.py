@@ -16,6 +16,8 @@ a program on the network must not hold the server's connections or time.
 - :func:`token_matches`: a constant-time comparison that any text survives.
 - :data:`SECURITY_HEADERS` and :func:`content_security_policy`: the page
   cannot be framed by another site, and loads and connects only to itself.
+- :class:`RequestLog`: a request the client malformed is counted, not logged
+  as a server traceback.
 - :class:`ConnectionGate`: at most :data:`MAX_CONNECTIONS_PER_ADDRESS`
   connections from one client address and :data:`MAX_CONNECTIONS` in all; a
   connection that has not become a WebSocket :data:`HTTP_TIMEOUT_S` after it
@@ -28,8 +30,10 @@ import asyncio
 import collections
 import hmac
 import ipaddress
+import logging
 import re
 import socket
+import sys
 from collections.abc import Callable, Iterable
 from typing import Any
 from urllib.parse import urlsplit
@@ -44,6 +48,7 @@ __all__ = [
     "ConnectionGate",
     "HostPolicy",
     "RequestGuard",
+    "RequestLog",
     "content_security_policy",
     "origin_refusal",
     "split_host",
@@ -269,6 +274,37 @@ class RequestGuard:
         if self.token and not token_matches(request.query.get("token", ""), self.token):
             return "missing or wrong token"
         return origin_refusal(request.headers.get("Origin"), request.headers.get("Host", ""))
+
+
+class RequestLog(logging.LoggerAdapter):
+    """aiohttp's request logger, less the tracebacks of requests a client malformed.
+
+    aiohttp logs every unparsable request (a header line over the limit, too
+    many headers, bytes that are not HTTP) as an error with a traceback; here
+    such a request is counted in ``drops["bad_request"]`` and logged at debug
+    level in one line. Every other error goes on to ``aiohttp.server`` as
+    before, traceback and all.
+
+    Parameters
+    ----------
+    drops : dict
+        The server's drop counts.
+    """
+
+    def __init__(self, drops: dict[str, int]) -> None:
+        super().__init__(logging.getLogger("aiohttp.server"), {})
+        self.drops = drops
+
+    def exception(self, msg: Any, *args: Any, exc_info: Any = True, **kwargs: Any) -> None:
+        """Log ``msg`` with its traceback, unless the client malformed the request."""
+        from aiohttp.http_exceptions import HttpProcessingError
+
+        exc = exc_info if isinstance(exc_info, BaseException) else sys.exc_info()[1]
+        if isinstance(exc, HttpProcessingError):
+            self.drops["bad_request"] += 1
+            self.logger.debug("refused a malformed request: %s", str(exc).replace("\n", " "))
+            return
+        self.logger.exception(msg, *args, exc_info=exc_info, **kwargs)
 
 
 class _Gate(asyncio.Protocol):

@@ -41,7 +41,8 @@ def no_traceback_logged(caplog):
     """Fail a test that made the server log a traceback (or anything at ERROR)."""
     caplog.set_level(logging.WARNING)
     yield caplog
-    bad = [r for r in caplog.records
+    records = [r for stage in ("setup", "call", "teardown") for r in caplog.get_records(stage)]
+    bad = [r for r in records
            if (r.exc_info or r.levelno >= logging.ERROR) and not getattr(r, "expected", False)]
     assert not bad, [r.getMessage() for r in bad]
 
@@ -226,6 +227,7 @@ async def test_malformed_origin_token_and_headers_get_a_4xx():
             assert code is not None and 400 <= code < 500, (request[:60], code)
         host_bytes = f"GET / HTTP/1.1\r\nHost: \xc3\xa9:{port}\r\n\r\n".encode("latin-1")
         assert 400 <= status(await raw(server, host_bytes)) < 500
+        assert server.drops["bad_request"] >= 3  # counted, not logged as tracebacks
         ws = Peer(await http.ws_connect(f"ws://127.0.0.1:{port}/ws?token=s3cret"))
         assert (await next_of(ws, "hello"))["type"] == "hello"
         await ws.close()
