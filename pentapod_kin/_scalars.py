@@ -20,6 +20,7 @@ from __future__ import annotations
 import math
 import numbers
 import operator
+import reprlib
 from collections.abc import Iterable
 from typing import Any
 
@@ -28,9 +29,14 @@ import numpy as np
 __all__ = ["integer", "leg_indices", "non_negative", "one_of", "positive", "real"]
 
 
+#: Short reprs for messages: a huge or deeply nested value is summarised, never recursed into.
+_SHORT = reprlib.Repr()
+_SHORT.maxlevel, _SHORT.maxstring, _SHORT.maxother, _SHORT.maxlong = 3, 60, 80, 40
+
+
 def _received(value: Any) -> str:
     """``value`` for an error message, cut short: a user may pass anything."""
-    text = repr(value)
+    text = _SHORT.repr(value)
     return text if len(text) <= 80 else text[:77] + "..."
 
 
@@ -154,7 +160,7 @@ def leg_indices(legs: Any, n_legs: int, name: str = "disabled_legs") -> tuple[in
     try:
         values = [operator.index(leg) for leg in legs]
     except TypeError:
-        raise ValueError(f"{name} must be a sequence of leg indices, got {legs!r:.80}"
+        raise ValueError(f"{name} must be a sequence of leg indices, got {_received(legs)}"
                          ) from None
     if len(set(values)) != len(values) or not all(0 <= v < n_legs for v in values):
         raise ValueError(f"{name} must be distinct indices in [0, {n_legs}), got {values}")

@@ -32,16 +32,13 @@ from ._robot_defaults import (
     default_stance,
     neutral_reach_at,
 )
-from ._scalars import integer, positive
+from ._scalars import _received, integer, positive
+from .limits import MAX_LEGS, MAX_LENGTH
 
 __all__ = ["JOINT_NAMES", "Robot", "default_joint_limits"]
 
 #: Names of the three joints of a leg, in the order of the last axis of angles.
 JOINT_NAMES = ("theta", "phi", "alpha")
-
-#: Most legs a robot may have: far beyond any walking robot, and small enough that
-#: deriving a robot's defaults stays quick.
-MAX_LEGS = 64
 
 #: Joint limits may span at most one servo's travel (180 degrees), with this slack.
 _SPAN_TOLERANCE = 1e-12
@@ -66,7 +63,8 @@ _FIELDS = (
 def _check_fields(names: Iterable[str]) -> None:
     unknown = set(names) - set(_FIELDS)
     if unknown:
-        raise ValueError(f"unknown Robot field(s) {sorted(unknown)}; known: {list(_FIELDS)}")
+        shown = sorted(str(name)[:40] for name in unknown)[:10]  # any keys, cut short
+        raise ValueError(f"unknown Robot field(s) {shown}; known: {list(_FIELDS)}")
 
 
 def _readonly(a: np.ndarray) -> np.ndarray:
@@ -78,8 +76,9 @@ def _readonly(a: np.ndarray) -> np.ndarray:
 def _as_float_array(value: Any, name: str, shape: tuple[int, ...]) -> np.ndarray:
     try:
         a = np.asarray(value, dtype=np.float64)
-    except (TypeError, ValueError) as exc:
-        raise ValueError(f"{name} must be a real array of shape {shape}, got {value!r}") from exc
+    except (TypeError, ValueError, OverflowError) as exc:  # overflow: an integer beyond float
+        raise ValueError(f"{name} must be a real array of shape {shape}, got "
+                         f"{_received(value)}") from exc
     if a.shape != shape:
         raise ValueError(f"{name} must have shape {shape}, got shape {a.shape}")
     if not np.all(np.isfinite(a)):
@@ -93,12 +92,13 @@ class Robot:
     Parameters
     ----------
     n_legs : int, default 5
-        Number of legs, at least 3.
+        Number of legs, 3 to :data:`~pentapod_kin.limits.MAX_LEGS` (64).
     body_radius : float, default 0.10
         Radius of the circle the hips sit on by default, metres (the report's
-        200 mm body diameter).
+        200 mm body diameter), at most :data:`~pentapod_kin.limits.MAX_LENGTH`.
     coxa, femur, tibia : float, default 0.045, 0.075, 0.13
-        Segment lengths ``A``, ``B``, ``C`` of every leg, metres.
+        Segment lengths ``A``, ``B``, ``C`` of every leg, metres, at most
+        ``MAX_LENGTH`` (1 m) each.
     mount_angles : array-like, shape (n_legs,), optional
         Mount direction of each leg in the body frame, radians
         (counter-clockwise from x). Default ``i * 2*pi/n_legs``.
@@ -174,10 +174,10 @@ class Robot:
         neutral_feet: Any = None,
     ) -> None:
         n = integer(n_legs, "n_legs", low=3, high=MAX_LEGS)
-        body_radius = positive(body_radius, "body_radius")
-        coxa = positive(coxa, "coxa")
-        femur = positive(femur, "femur")
-        tibia = positive(tibia, "tibia")
+        body_radius = positive(body_radius, "body_radius", high=MAX_LENGTH)
+        coxa = positive(coxa, "coxa", high=MAX_LENGTH)
+        femur = positive(femur, "femur", high=MAX_LENGTH)
+        tibia = positive(tibia, "tibia", high=MAX_LENGTH)
         servo_speed = positive(servo_speed, "servo_speed")
         mass = positive(mass, "mass")
 

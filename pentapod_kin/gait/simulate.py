@@ -2,25 +2,49 @@
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from typing import Any
 
 import numpy as np
 from numpy.typing import ArrayLike
 
+from .._arrays import check_robot
+from ..limits import MAX_TICKS, MAX_TRAJECTORY_BYTES
 from ..robot import Robot
 from .planner import Planner
 from .state import Trajectory
 
-__all__ = ["simulate"]
+__all__ = ["max_ticks", "simulate"]
+
+#: Ticks between two calls of ``simulate``'s ``progress``.
+_PROGRESS_EVERY = 1000
 
 
-def _as_commands(commands: Any) -> np.ndarray:
+def max_ticks(n_legs: int) -> int:
+    """Most ticks :func:`simulate` runs for a robot of ``n_legs`` legs.
+
+    The trajectory is held whole in memory: at most
+    :data:`~pentapod_kin.limits.MAX_TICKS` rows and
+    :data:`~pentapod_kin.limits.MAX_TRAJECTORY_BYTES` bytes.
+
+    Returns
+    -------
+    int
+    """
+    row_bytes = 8 * (1 + 6 + 3 * n_legs + 3 * n_legs + 1 + 3 + n_legs) + n_legs
+    return min(MAX_TICKS, MAX_TRAJECTORY_BYTES // row_bytes - 1)
+
+
+def _as_commands(commands: Any, limit: int) -> np.ndarray:
     try:
         c = np.asarray(commands, dtype=np.float64)
     except (TypeError, ValueError) as exc:
         raise ValueError(f"commands must be a real (T, 3) array, got {commands!r:.80}") from exc
     if c.ndim != 2 or c.shape[1] != 3:
         raise ValueError(f"commands must have shape (T, 3), got shape {c.shape}")
+    if c.shape[0] > limit:
+        raise ValueError(f"commands must hold at most {limit} ticks (the trajectory is kept "
+                         f"in memory), got {c.shape[0]}")
     if not np.isfinite(c).all():
         bad = int(np.argwhere(~np.isfinite(c))[0, 0])
         raise ValueError(f"commands must be finite; row {bad} is {c[bad].tolist()}")
@@ -28,7 +52,7 @@ def _as_commands(commands: Any) -> np.ndarray:
 
 
 def simulate(robot: Robot, commands: ArrayLike, dt: float = 0.01, received: ArrayLike | None = None,
-             **options: Any) -> Trajectory:
+             progress: Callable[[int, int], None] | None = None, **options: Any) -> Trajectory:
     """Run a :class:`Planner` from the standing pose over one command per tick.
 
     Parameters
@@ -42,6 +66,9 @@ def simulate(robot: Robot, commands: ArrayLike, dt: float = 0.01, received: Arra
         Which ticks' commands arrived: on the others the planner gets no
         fresh command (``Planner.step(None)``, the command watchdog). All by
         default.
+    progress : callable, optional
+        Called as ``progress(done, total)`` every thousand ticks and after
+        the last, ``done`` the ticks run so far.
     **options
         Keyword arguments of :class:`Planner` (``params``, ``terrain``,
         ``disabled_legs``, ``start_pose``, the option fields).
@@ -55,7 +82,8 @@ def simulate(robot: Robot, commands: ArrayLike, dt: float = 0.01, received: Arra
     ------
     ValueError
         If ``commands`` is not a finite real ``(T, 3)`` array, ``received`` not a
-        bool ``(T,)`` array, or an option is bad.
+        bool ``(T,)`` array, ``T`` beyond :func:`max_ticks`, or an option is bad.
+        Every check runs before the trajectory is allocated.
 
     Examples
     --------
@@ -65,7 +93,7 @@ def simulate(robot: Robot, commands: ArrayLike, dt: float = 0.01, received: Arra
     >>> walk.body.shape
     (101, 6)
     """
-    c = _as_commands(commands)
+    c = _as_commands(commands, max_ticks(check_robot(robot).n_legs))
     if received is None:
         fresh = np.ones(c.shape[0], dtype=np.bool_)
     else:
@@ -96,4 +124,6 @@ def simulate(robot: Robot, commands: ArrayLike, dt: float = 0.01, received: Arra
         margin[i] = walk.margin
         velocity[i] = walk.velocity
         phase[i] = walk.phase
+        if progress is not None and i and (i % _PROGRESS_EVERY == 0 or i == rows - 1):
+            progress(i, rows - 1)
     return Trajectory(t, body, feet, contact, angles, margin, velocity, phase)
