@@ -24,7 +24,7 @@ import numpy as np
 
 from .._scalars import positive
 from ..gait import Planner, Trajectory
-from ..gait.simulate import _as_commands
+from ..gait.simulate import _as_commands, max_ticks
 from ..robot import Robot
 from ..terrain import Terrain
 from .results import PhysicsRun
@@ -142,7 +142,7 @@ def closed_loop(robot: Robot, commands: Any, dt: float = 0.01, *, servo: Any = "
         For bad commands or options, as :func:`pentapod_kin.gait.simulate`
         and :func:`open_loop`.
     """
-    c = _as_commands(commands)
+    c = _as_commands(commands, max_ticks(robot.n_legs))
     fresh = np.ones(c.shape[0], dtype=np.bool_) if received is None else np.asarray(received)
     if fresh.dtype != np.bool_ or fresh.shape != (c.shape[0],):
         raise ValueError(f"received must be bool of shape ({c.shape[0]},), got {fresh.dtype} "
