@@ -86,7 +86,7 @@ from .teleop_security import ConnectionGate, HostPolicy, RequestGuard, RequestLo
 try:
     from aiohttp import WSMsgType, web
 except ImportError:  # the teleop extra is not installed; the CLI still lists the command
-    web = None
+    web = None  # type: ignore[assignment]  # checked before use: TeleopServer refuses to start
 
 __all__ = [
     "CLIENT_TIMEOUT_S",
@@ -382,7 +382,7 @@ class TeleopServer:
 
     async def _static(self, request: Any) -> Any:
         name, content_type = _STATIC_FILES[request.path]
-        body = resources.files(__package__).joinpath("teleop_static", name).read_bytes()
+        body = resources.files(__package__).joinpath("teleop_static").joinpath(name).read_bytes()
         return web.Response(body=body, content_type=content_type,
                             headers={"Cache-Control": "no-store"})
 
@@ -394,7 +394,8 @@ class TeleopServer:
         # aiohttp closes a message of max_msg_size bytes: one more lets MAX_MESSAGE_BYTES in
         ws = web.WebSocketResponse(max_msg_size=MAX_MESSAGE_BYTES + 1, autoping=False)
         await ws.prepare(request)
-        self.gate.upgraded(request.transport)
+        if self.gate is not None:  # set by start(), before any request
+            self.gate.upgraded(request.transport)
         client = self.clients.join(ws, request.transport)
         if client is None:
             await ws.send_json({"type": "refused", "reason": "too many clients"})

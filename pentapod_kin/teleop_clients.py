@@ -150,9 +150,8 @@ class Clients:
     async def _hand_over_idle_control(self, now: float) -> None:
         controller = self.controlling
         waiting = [c for c in self.all if c.role == "watch"]
-        idle = controller is not None and (
-            now - max(controller.last_frame, controller.joined) > self.idle_control_s)
-        if not (idle and waiting):
+        if controller is None or not waiting or (
+                now - max(controller.last_frame, controller.joined) <= self.idle_control_s):
             return
         self.drops["idle_control"] += 1
         controller.role = "watch"

@@ -324,8 +324,8 @@ class _Gate(asyncio.Protocol):
             return
         self._timer = asyncio.get_running_loop().call_later(self._gate.timeout_s,
                                                             self._expire, transport)
-        self._inner = self._gate.make_handler()
-        self._inner.connection_made(transport)
+        inner = self._inner = self._gate.make_handler()
+        inner.connection_made(transport)
 
     def _expire(self, transport: Any) -> None:
         self._gate.timeouts += 1

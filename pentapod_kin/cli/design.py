@@ -53,8 +53,9 @@ def cmd_design(args: argparse.Namespace, robot: Robot) -> None:
     if args.steps ** 2 * len(args.headings) >= _LONG_SWEEP:
         print(f"sweeping {args.steps ** 2} designs over {len(args.headings)} headings: this "
               "takes a while", flush=True)
-    axes = {"femur": np.linspace(*args.femur, args.steps),
-            "tibia": np.linspace(*args.tibia, args.steps)}
+    (femur_low, femur_high), (tibia_low, tibia_high) = args.femur, args.tibia
+    axes = {"femur": np.linspace(femur_low, femur_high, args.steps),
+            "tibia": np.linspace(tibia_low, tibia_high, args.steps)}
     headings = np.radians(args.headings)
     try:
         default = design_metrics(robot, headings=headings, duration=args.seconds)
