@@ -66,7 +66,7 @@ def test_simulate_crawls_on_the_legs_left(tmp_path, capsys):
 def test_simulate_animation_has_a_progress_bar(tmp_path, capsys):
     out = tmp_path / "walk.gif"
     assert main(["simulate", "--seconds", "0.6", "--fps", "5", "--out", str(out)]) == 0
-    assert "rendering [" in capsys.readouterr().err
+    assert "rendering: 100%|#" in capsys.readouterr().err
     assert out.read_bytes()[:4] == b"GIF8"
 
 

@@ -151,7 +151,7 @@ def test_a_long_walk_says_so_and_shows_progress(capsys):
     progress(1000, limits.LONG_RUN_TICKS)
     progress(limits.LONG_RUN_TICKS, limits.LONG_RUN_TICKS)
     err = capsys.readouterr().err
-    assert "simulating [#" in err and f"{limits.LONG_RUN_TICKS}/{limits.LONG_RUN_TICKS}" in err
+    assert "simulating: 100%|#" in err and f"{limits.LONG_RUN_TICKS}/{limits.LONG_RUN_TICKS}" in err
 
 
 def test_out_without_extension_says_what_it_wrote(tmp_path, capsys):

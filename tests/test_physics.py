@@ -266,4 +266,4 @@ def test_cli_renders_a_gif(physics, tmp_path):
     assert run.returncode == 0, run.stderr[-2000:]
     gif = tmp_path / "run.gif"
     assert gif.read_bytes()[:4] == b"GIF8" and gif.stat().st_size > 10_000
-    assert "rendering [" in run.stderr
+    assert "rendering: 100%|#" in run.stderr

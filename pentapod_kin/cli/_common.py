@@ -25,6 +25,7 @@ __all__ = [
     "EXIT_USAGE",
     "CliError",
     "OneLineErrorParser",
+    "DefaultsHelpFormatter",
     "ProgressBar",
     "add_subcommand",
     "finite_float",
@@ -71,6 +72,15 @@ class OneLineErrorParser(argparse.ArgumentParser):
         raise CliError(message)
 
 
+class DefaultsHelpFormatter(argparse.ArgumentDefaultsHelpFormatter):
+    """``--help`` shows each option's default, where it has one worth saying."""
+
+    def _get_help_string(self, action: argparse.Action) -> str | None:
+        if action.default is None or action.default is False or action.help is None:
+            return action.help  # no default, a flag's off, or said in the help itself
+        return super()._get_help_string(action)
+
+
 def add_subcommand(subparsers: argparse._SubParsersAction, common: argparse.ArgumentParser,
                    name: str, run: Callable[[argparse.Namespace, Robot], None],
                    help: str) -> argparse.ArgumentParser:
@@ -93,7 +103,8 @@ def add_subcommand(subparsers: argparse._SubParsersAction, common: argparse.Argu
     argparse.ArgumentParser
         The subcommand's parser, to add its own options to.
     """
-    parser = subparsers.add_parser(name, parents=[common], help=help)
+    parser = subparsers.add_parser(name, parents=[common], help=help,
+                                   formatter_class=DefaultsHelpFormatter)
     parser.set_defaults(run=run)
     return parser
 
@@ -189,16 +200,25 @@ def parse_terrain(text: str) -> Terrain:
 
 
 class ProgressBar:
-    """A one-line text progress bar on stderr (matplotlib's ``progress_callback``)."""
+    """A progress bar on stderr (tqdm) fed as matplotlib's ``progress_callback``.
 
-    def __init__(self, label: str, width: int = 30) -> None:
-        self.label, self.width = label, width
+    Called with ``(done, total)``, ``done`` counting from 0 (the item just
+    finished); the bar closes after the last.
+    """
+
+    def __init__(self, label: str, unit: str = "frame") -> None:
+        self.label, self.unit = label, unit
+        self._bar: Any = None
 
     def __call__(self, done: int, total: int) -> None:
-        filled = self.width * (done + 1) // max(total, 1)
-        end = "\n" if done + 1 >= total else ""
-        print(f"\r{self.label} [{'#' * filled}{'.' * (self.width - filled)}] {done + 1}/{total}",
-              end=end, file=sys.stderr, flush=True)
+        from tqdm import tqdm
+
+        if self._bar is None:
+            self._bar = tqdm(total=total, desc=self.label, unit=self.unit, file=sys.stderr,
+                             ascii=True, dynamic_ncols=True)
+        self._bar.update(done + 1 - self._bar.n)
+        if done + 1 >= total:
+            self._bar.close()
 
 
 def save_figure(fig: Any, path: str) -> str:

@@ -109,7 +109,7 @@ def _progress(ticks: int, seconds: float) -> Callable[[int, int], None] | None:
     if ticks < LONG_RUN_TICKS:
         return None
     print(f"simulating {ticks} ticks ({seconds:g} s of walk): this takes a while", flush=True)
-    bar = ProgressBar("simulating")
+    bar = ProgressBar("simulating", unit="tick")
 
     def progress(done: int, total: int) -> None:
         bar(done - 1, total)
