@@ -7,6 +7,7 @@ report; any robot with three or more 3-DOF legs can be described.
 from . import design, gait, models, servo, terrain, workspace
 from .gait import Planner, simulate, sit_down, stand_up
 from .kinematics import forward, in_workspace, inverse, leg_points
+from .posed import forward_posed, inverse_posed
 from .robot import Robot
 from .servo import ServoMap, two_timer_schedule
 
@@ -16,6 +17,8 @@ __all__ = [
     "forward",
     "in_workspace",
     "leg_points",
+    "inverse_posed",
+    "forward_posed",
     "Planner",
     "simulate",
     "stand_up",

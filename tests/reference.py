@@ -111,6 +111,34 @@ def forward(robot, angles):
     return feet
 
 
+def inverse_posed(robot, body_pose, feet_world):
+    """Angles and mask for world feet (..., n_legs, 3) under body poses (..., 6):
+    each foot taken into the body frame, R^T (w - p), then :func:`inverse`."""
+    pose = np.asarray(body_pose, dtype=float)
+    feet = np.asarray(feet_world, dtype=float)
+    batch = np.broadcast_shapes(pose.shape[:-1], feet.shape[:-2])
+    pose = np.broadcast_to(pose, (*batch, 6))
+    feet = np.broadcast_to(feet, (*batch, robot.n_legs, 3))
+    body = np.empty(feet.shape)
+    for index in np.ndindex(batch):
+        r = rotation(pose[index])
+        body[index] = (feet[index] - pose[index][:3]) @ r
+    return inverse(robot, body)
+
+
+def forward_posed(robot, body_pose, angles):
+    """World feet for angles (..., n_legs, 3) under body poses (..., 6): p + R b."""
+    pose = np.asarray(body_pose, dtype=float)
+    angles = np.asarray(angles, dtype=float)
+    batch = np.broadcast_shapes(pose.shape[:-1], angles.shape[:-2])
+    pose = np.broadcast_to(pose, (*batch, 6))
+    body = forward(robot, np.broadcast_to(angles, (*batch, robot.n_legs, 3)))
+    world = np.empty(body.shape)
+    for index in np.ndindex(batch):
+        world[index] = pose[index][:3] + body[index] @ rotation(pose[index]).T
+    return world
+
+
 def leg_points(robot, angles):
     angles = np.asarray(angles, dtype=float)
     points = np.empty((*angles.shape[:-1], 4, 3))
