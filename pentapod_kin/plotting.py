@@ -34,6 +34,7 @@ __all__ = [
     "plot_gait",
     "animate_walk",
     "plot_design_tradeoff",
+    "plot_pose_envelope",
     "leg_colors",
     "world_leg_points",
 ]
@@ -419,4 +420,63 @@ def plot_design_tradeoff(
     ax.set_title(f"Leg length trade-off: {ok.sum()} designs, mass {default['mass']:.2g} kg")
     ax.legend(loc="lower right", fontsize=8)
     ax.grid(alpha=0.3)
+    return fig
+
+
+def plot_pose_envelope(robot: Robot, samples: int = 180,
+                       min_margin: float | None = None) -> Figure:
+    """Plot the body-pose workspace over the neutral feet planted on flat ground.
+
+    Left: the roll-pitch envelope (the largest tilt in each direction of
+    roll and pitch) at three body heights, halfway down its reach, standing
+    and halfway up. Right: the reachable shift of the body in x-y at the
+    standing height, by reach alone and with the stability margin.
+
+    Parameters
+    ----------
+    robot : Robot
+    samples : int, default 180
+        Directions around each envelope.
+    min_margin : float, optional
+        The stability margin of the right panel's inner curve, metres; by
+        default the gait's (:class:`~pentapod_kin.gait.GaitParams`).
+
+    Returns
+    -------
+    Figure
+    """
+    from .gait import GaitParams
+    from .workspace import pose_limits
+
+    plt = _pyplot()
+    h = robot.stand_height
+    feet = robot.neutral_feet + [0.0, 0.0, h]
+    stand = np.array([0.0, 0.0, h, 0.0, 0.0, 0.0])
+    if min_margin is None:
+        min_margin = GaitParams().for_robot(robot).min_margin
+    angle = np.linspace(0.0, 2.0 * np.pi, samples + 1)
+    ring = np.stack([np.cos(angle), np.sin(angle)], axis=-1)
+    down, up = (float(pose_limits(robot, stand, feet, [0, 0, s, 0, 0, 0])) for s in (-1, 1))
+    fig, (ax_tilt, ax_shift) = plt.subplots(1, 2, figsize=(11, 5.2))
+    tilt = np.zeros((samples + 1, 6))
+    tilt[:, 3:5] = ring
+    for z, style in ((h - 0.5 * down, ":"), (h, "-"), (h + 0.5 * up, "--")):
+        t = pose_limits(robot, stand + [0, 0, z - h, 0, 0, 0], feet, tilt)
+        ax_tilt.plot(*np.degrees(t[:, None] * ring).T, style,
+                     label=f"body at {z * _MM:.0f} mm")
+    ax_tilt.set(xlabel="roll, degrees", ylabel="pitch, degrees", aspect="equal",
+                title="Tilt over planted feet")
+    shift = np.zeros((samples + 1, 6))
+    shift[:, :2] = ring
+    reach = pose_limits(robot, stand, feet, shift)[:, None] * ring * _MM
+    held = pose_limits(robot, stand, feet, shift, min_margin=min_margin)[:, None] * ring * _MM
+    ax_shift.fill(*reach.T, alpha=0.25, label="reach and joint limits")
+    ax_shift.plot(*held.T, "k--", label=f"and margin {min_margin * _MM:.0f} mm")
+    ax_shift.set(xlabel="body x shift, mm", ylabel="body y shift, mm", aspect="equal",
+                 title=f"Body shift at {h * _MM:.0f} mm")
+    for ax in (ax_tilt, ax_shift):
+        ax.axhline(0.0, color="0.8", lw=0.8)
+        ax.axvline(0.0, color="0.8", lw=0.8)
+        ax.legend(loc="lower right", fontsize=8)
+    fig.tight_layout()
     return fig
