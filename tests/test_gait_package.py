@@ -47,7 +47,8 @@ FORMER_CONSTANTS = {
 
 def test_defaults_reproduce_the_former_constants_exactly():
     params = GaitParams().for_robot(ROBOT)
-    assert set(FORMER_CONSTANTS) == set(RELATIVE)
+    # posing's speed came after the constants became fields
+    assert set(FORMER_CONSTANTS) == set(RELATIVE) - {"pose_speed"}
     for name, value in FORMER_CONSTANTS.items():
         assert getattr(params, name) == value, name
     assert GaitParams.crawl().for_robot(ROBOT).min_margin == 0.005
@@ -268,8 +269,10 @@ def test_body_kernel_matches_reference(seed):
     none = np.zeros(n, dtype=bool)
     max_step = ROBOT.servo_speed * DT
     new_pose, new_angles = np.empty(6), np.empty((n, 3))
-    scale = body_kernel(ROBOT._params, pose, twist, np.zeros(3), DT, feet, contact, angles,
-                        max_step, 0.01, 0.013, 0.03, target, none, none.copy(), feet.copy(),
+    # not posed: zero offset and step; the kernel wants writable parameters
+    scale = body_kernel(ROBOT._params.copy(), pose, twist, np.zeros(3), np.zeros(6),
+                        np.zeros(6), DT, feet, contact, angles, max_step, 0.01, 0.013, 0.03,
+                        target, target.copy(), none, none.copy(), feet.copy(),
                         np.ones(n, dtype=bool), 12, new_pose, new_angles)
     want = reference.body_scale(ROBOT, pose, twist, DT, feet, contact, angles, max_step, 0.01,
                                 0.03, 12)

@@ -12,8 +12,9 @@ import math
 from numba import njit
 
 from ._config import JIT
+from ._frames import to_body
 from ._leg import ik_constants, solve_leg
-from ._params import PARAM_A, PARAM_B, PARAM_C, PARAM_HIP_X, PARAM_HIP_Y
+from ._params import N_PARAMS, PARAM_A, PARAM_B, PARAM_C, PARAM_HIP_X, PARAM_HIP_Y, PARAM_POSE
 
 
 @njit(**JIT)
@@ -23,7 +24,19 @@ def solve_foot(px, py, pz, p, leg):
     The one place outside the IK kernels that binds :func:`solve_leg` to a
     leg's constants, for the boundary search and the gait kernels. Not
     inlined: compiled once rather than into each of its many callers.
+
+    With a posed parameter array (columns from ``PARAM_POSE``: the gait's
+    body posing) the point is given in the gait's frame and moved into the
+    posed body's first, so every gait kernel plans in its own frame while
+    the legs are solved where the body is.
     """
+    if p.shape[1] > N_PARAMS:
+        c = PARAM_POSE
+        r = (p[leg, c], p[leg, c + 1], p[leg, c + 2], p[leg, c + 3], p[leg, c + 4],
+             p[leg, c + 5], p[leg, c + 6], p[leg, c + 7], p[leg, c + 8])
+        origin = (p[leg, c + 9], p[leg, c + 10], p[leg, c + 11])
+        bx, by, bz = to_body(r, origin, float(px), float(py), float(pz))
+        return solve_leg(bx, by, bz, ik_constants(p, leg))
     return solve_leg(px, py, pz, ik_constants(p, leg))
 
 

@@ -15,6 +15,13 @@ PARAM_A, PARAM_B, PARAM_C = 5, 6, 7
 PARAM_LIMITS = 8  # 8..13: theta lo, hi, phi lo, hi, alpha lo, hi
 N_PARAMS = 14
 
+#: A posed parameter array (the gait's body posing) has 12 columns more: the
+#: rows of the rotation ``R`` (9) and the translation ``t`` (3) of the posed
+#: body in the frame the kernels are given points in, so that
+#: ``_boundary.solve_foot`` solves ``R.T @ (point - t)``.
+PARAM_POSE = N_PARAMS
+N_POSED_PARAMS = N_PARAMS + 12
+
 
 def pack_params(hip_positions: np.ndarray, mount_angles: np.ndarray, coxa: float,
                 femur: float, tibia: float, joint_limits: np.ndarray) -> np.ndarray:

@@ -1,7 +1,8 @@
 """How far the body may move this tick: every limit checked, the motion scaled down to fit.
 
 Each tick the planner asks for a body twist (and, on uneven ground, a change
-of height and attitude: the settle). :func:`body_kernel` finds the largest
+of height and attitude: the settle; and, posing, a change of the body's pose
+offset: the step, see :mod:`~pentapod_kin.gait.posing`). :func:`body_kernel` finds the largest
 fraction of it that keeps every limit, by bisection: every stance foot
 reachable inside the joint limits, within one tick's servo travel of its last
 angles and reachable at swing height above itself; the stance margin; every
@@ -15,26 +16,20 @@ import math
 
 import numpy as np
 from numba import njit
-from numpy.typing import NDArray
 
 from .._core._boundary import solve_foot
 from .._core._config import JIT
 from .._core._frames import integrate, rotation_rows, to_body
+from .._core._params import N_PARAMS
+from .posing import set_offset
 from .stability import due_margins, landed_feet, margin
 from .swing import solve_within
 
 __all__: list[str] = []
 
-# Array types of the kernels' arguments (Numba compiles them for these dtypes).
-_F = NDArray[np.float64]
-_B = NDArray[np.bool_]
-#: ``rotation_rows``: the nine entries of a rotation matrix, row by row.
-_Rows = tuple[float, float, float, float, float, float, float, float, float]
-
 
 @njit(**JIT)
-def _held_stays(p: _F, leg: int, r: _Rows, new_pose: _F, feet: _F, held_world: _F, prev: _F,
-                max_step: float, angles: _F) -> bool:
+def _held_stays(p, leg, r, new_pose, feet, held_world, prev, max_step, angles):
     """Whether a held swing foot can reach its held point and stay where it is in the world."""
     bx, by, bz = to_body(r, new_pose, held_world[leg, 0], held_world[leg, 1],
                          held_world[leg, 2])
@@ -49,20 +44,49 @@ def _held_stays(p: _F, leg: int, r: _Rows, new_pose: _F, feet: _F, held_world: _
 
 
 @njit(**JIT)
-def feasible(p: _F, pose: _F, twist: _F, settle: _F, scale: float, dt: float, feet: _F,
-             stance: _B, prev: _F, max_step: float, floor: float, lift: float,
-             target_body: _F, due: _B, due_floor: _F, landed: _F, margins: _F,
-             liftable: _B, held: _B, held_world: _F, active: _B, new_pose: _F,
-             angles: _F) -> bool:
-    """Whether ``scale`` of the twist (and the settle) keeps every limit; writes the pose."""
+def _swing_stays(p, leg, swing_body, target_body, prev, max_step, angles):
+    """Whether a swing foot (body frame) is within a tick's servo travel and its target in reach."""
+    if not solve_foot(target_body[leg, 0], target_body[leg, 1], target_body[leg, 2], p, leg)[3]:
+        return False
+    return solve_within(p, leg, swing_body[leg, 0], swing_body[leg, 1], swing_body[leg, 2], prev,
+                        max_step, angles)
+
+
+@njit(**JIT)
+def com(p, pose, r, tx, ty, tz):
+    """World ``x, y`` of the centre of mass: the body origin, posed by ``t`` if ``p`` is posed."""
+    if p.shape[1] > N_PARAMS:
+        return (pose[0] + r[0] * tx + r[1] * ty + r[2] * tz,
+                pose[1] + r[3] * tx + r[4] * ty + r[5] * tz)
+    return pose[0], pose[1]
+
+
+@njit(**JIT)
+def feasible(p, pose, twist, settle, offset, step, scale, dt, feet, stance, prev, max_step,
+             floor, lift, target_body, swing_body, due, due_floor, landed, margins, liftable,
+             held, held_world, active, new_pose, angles):
+    """Whether ``scale`` of the twist (and the settle and step) keeps every limit.
+
+    Writes the pose, and with posed parameters ``p`` the offset ``offset + step``
+    into them.
+    """
     integrate(pose, scale * twist[0], scale * twist[1], scale * twist[2], dt, new_pose)
     new_pose[2] += settle[0]
     new_pose[3] += settle[1]
     new_pose[4] += settle[2]
     r = rotation_rows(new_pose[3], new_pose[4], new_pose[5])
+    posed = p.shape[1] > N_PARAMS
+    if posed:
+        set_offset(p, offset, step)
+    cx, cy = com(p, new_pose, r, offset[0] + step[0], offset[1] + step[1], offset[2] + step[2])
     for leg in range(feet.shape[0]):
         if not stance[leg]:
             # a swing foot is carried by the body: its joints do not move
+            # (posed, the legs move under it: it must stay within a tick's
+            # servo travel, and its target in reach)
+            if posed and active[leg] and not _swing_stays(p, leg, swing_body, target_body,
+                                                          prev, max_step, angles):
+                return False
             angles[leg, 0] = prev[leg, 0]
             angles[leg, 1] = prev[leg, 1]
             angles[leg, 2] = prev[leg, 2]
@@ -79,10 +103,10 @@ def feasible(p: _F, pose: _F, twist: _F, settle: _F, scale: float, dt: float, fe
             bx, by, bz = to_body(r, new_pose, feet[leg, 0], feet[leg, 1], feet[leg, 2] + lift)
             if not solve_foot(bx, by, bz, p, leg)[3]:
                 return False
-    if margin(feet, stance, new_pose[0], new_pose[1]) < floor:
+    if margin(feet, stance, cx, cy) < floor:
         return False
     landed_feet(new_pose, feet, stance, target_body, landed)
-    due_margins(landed, stance, due, active, new_pose[0], new_pose[1], margins)
+    due_margins(landed, stance, due, active, cx, cy, margins)
     for leg in range(feet.shape[0]):
         if margins[leg] < due_floor[leg]:
             return False
@@ -90,16 +114,17 @@ def feasible(p: _F, pose: _F, twist: _F, settle: _F, scale: float, dt: float, fe
 
 
 @njit(**JIT)
-def body_kernel(p: _F, pose: _F, twist: _F, settle: _F, dt: float, feet: _F, stance: _B,
-                prev: _F, max_step: float, min_margin: float, lift_margin: float,
-                lift: float, target_body: _F, due: _B, held: _B, held_world: _F,
-                active: _B, bisections: int, new_pose: _F, angles: _F) -> float:
+def body_kernel(p, pose, twist, settle, offset, step, dt, feet, stance, prev, max_step,
+                min_margin, lift_margin, lift, target_body, swing_body, due, held, held_world,
+                active, bisections, new_pose, angles):
     """Largest scale in [0, 1] of ``twist`` this tick that keeps every limit.
 
     ``settle`` is the change of body height, roll and pitch asked this tick
-    (towards the ground under the feet): first scaled down alone (bisection,
-    written back) until standing with it keeps every limit, then kept while
-    the twist is scaled.
+    (towards the ground under the feet), ``step`` the change of the pose
+    offset ``offset`` (posed parameters ``p`` only; zeros otherwise): first
+    scaled down together, alone (bisection, written back), until standing
+    with them keeps every limit, then kept while the twist is scaled. The
+    centre of mass is the posed body's origin.
 
     Limits: every stance foot reachable inside the joint limits, within
     ``max_step`` of its previous angles and reachable at ``lift`` above
@@ -109,9 +134,10 @@ def body_kernel(p: _F, pose: _F, twist: _F, settle: _F, dt: float, feet: _F, sta
     point in the world: lift-off while rising, touchdown while lowered)
     able to reach that point ``held_world`` and to stay where it is in the
     world within ``max_step``. A limit already broken may not get worse.
-    Swing feet are carried by the body. Writes the pose reached and the joint
-    angles there. Scale 0 (standing) always works when the previous tick was
-    feasible.
+    Swing feet are carried by the body (posed, each swing foot ``swing_body``
+    must stay within ``max_step`` of its angles and its target in reach).
+    Writes the pose reached and the joint angles there. Scale 0 (standing)
+    always works when the previous tick was feasible.
     """
     n = feet.shape[0]
     landed = np.empty((n, 3))
@@ -126,30 +152,35 @@ def body_kernel(p: _F, pose: _F, twist: _F, settle: _F, dt: float, feet: _F, sta
                                  held_world[leg, 2])
             # a held point already out of reach is let go (the foot follows the body)
             held[leg] = solve_foot(bx, by, bz, p, leg)[3]
-    floor = min(min_margin, margin(feet, stance, pose[0], pose[1]))
+    cx, cy = com(p, pose, r, offset[0], offset[1], offset[2])
+    floor = min(min_margin, margin(feet, stance, cx, cy))
     due_floor = np.empty(n)
     landed_feet(pose, feet, stance, target_body, landed)
-    due_margins(landed, stance, due, active, pose[0], pose[1], due_floor)
+    due_margins(landed, stance, due, active, cx, cy, due_floor)
     for leg in range(n):
         due_floor[leg] = min(due_floor[leg], lift_margin)
 
-    def fits(scale: float, floor: float) -> bool:
-        return feasible(p, pose, twist, settle, scale, dt, feet, stance, prev, max_step, floor,
-                        lift, target_body, due, due_floor, landed, margins, liftable, held,
-                        held_world, active, new_pose, angles)
+    def fits(scale, floor):
+        return feasible(p, pose, twist, settle, offset, step, scale, dt, feet, stance, prev,
+                        max_step, floor, lift, target_body, swing_body, due, due_floor, landed,
+                        margins, liftable, held, held_world, active, new_pose, angles)
 
-    if settle[0] != 0.0 or settle[1] != 0.0 or settle[2] != 0.0:
+    if (settle[0] != 0.0 or settle[1] != 0.0 or settle[2] != 0.0
+            or np.any(step != 0.0)):
         asked = settle.copy()
+        asked_step = step.copy()
         if not fits(0.0, floor):
             low, high = 0.0, 1.0
             for _ in range(bisections):
                 mid = 0.5 * (low + high)
                 settle[:] = mid * asked
+                step[:] = mid * asked_step
                 if fits(0.0, floor):
                     low = mid
                 else:
                     high = mid
             settle[:] = low * asked
+            step[:] = low * asked_step
     if fits(1.0, floor):
         return 1.0
     low, high = 0.0, 1.0

@@ -123,7 +123,7 @@ class Footholds:
         self._probe[1, :, 2] += self.params.lift_height
         self._directions[0] = motion
         self._directions[1] = motion
-        boundary_distance_kernel(self._probe, self._directions, self.robot._params,
+        boundary_distance_kernel(self._probe, self._directions, walk.leg_params,
                                  self.params.lookahead_step, self.params.lookahead_tolerance,
                                  self._room)
         room = np.fmin(self._room[0], self._room[1]) - self.params.foothold_margin
@@ -132,7 +132,7 @@ class Footholds:
 
     def swing_time(self, walk: Walk, leg: int, target: np.ndarray, lift: float) -> float:
         """Seconds a swing of ``leg`` to ``target`` (body frame) takes; -1 if out of reach."""
-        return swing_time(self.robot._params, leg, walk.swing_start(leg), target, lift,
+        return swing_time(walk.leg_params, leg, walk.swing_start(leg), target, lift,
                           self.robot.servo_speed, self.params.min_swing_time,
                           self.params.swing_samples, self.params.rise_fraction)
 
@@ -197,7 +197,7 @@ class Footholds:
             chords[rows, :2] = bases
             chords[rows, 2] = ground + height
             dirs[rows] = sign * along
-        boundary_distance_one_leg_kernel(chords, dirs, self.robot._params, leg,
+        boundary_distance_one_leg_kernel(chords, dirs, walk.leg_params, leg,
                                          p.lookahead_step, p.lookahead_tolerance,
                                          self._chord_room)
         room = self._chord_room.reshape(4, k)
@@ -215,7 +215,7 @@ class Footholds:
         touch = self.ground.body(walk.pose, touch)
         stance = 2.0 * half / np.maximum(np.hypot(*foot_motion(command, touch[:, :2]).T), STILL)
         swing = np.empty(half.size)
-        swing_times(self.robot._params, leg, walk.swing_start(leg), touch, p.lift_height,
+        swing_times(walk.leg_params, leg, walk.swing_start(leg), touch, p.lift_height,
                     self.robot.servo_speed, p.min_swing_time, p.swing_samples,
                     p.rise_fraction, swing)
         fit = (half > 0) & (swing > 0) & self._level(walk, touch, swing)
@@ -228,12 +228,13 @@ class Footholds:
 
         It is the grid point of the workspace (ground and swing height) that
         maximises the margin of the feet without ``stuck``, if that beats the
-        margin now.
+        margin now. With the body posed, the points are those fit for the posed legs.
         """
         grid = self._support_points[leg]
         if not self.ground.flat:
             grid = self.ground.body(walk.pose, grid)
-            grid = grid[liftable(self.robot._params, leg, grid, self.params.lift_height,
+        if not self.ground.flat or walk.posed:
+            grid = grid[liftable(walk.leg_params, leg, grid, self.params.lift_height,
                                  self.params.foothold_margin)]
         if grid.shape[0] == 0:
             return None
@@ -245,10 +246,10 @@ class Footholds:
         support = np.repeat(walk.active[None], grid.shape[0], axis=0)
         support[:, stuck] = False
         out = np.empty(grid.shape[0])
-        margin_batch(feet, support,
-                     np.broadcast_to(walk.pose[:2], (grid.shape[0], 2)).copy(), out)
+        com = walk.com()
+        margin_batch(feet, support, np.broadcast_to(com, (grid.shape[0], 2)).copy(), out)
         support[0, leg] = True
-        now = margin(landed, support[0], walk.pose[0], walk.pose[1])
+        now = margin(landed, support[0], *com)
         best = int(np.argmax(out))
         return grid[best] if out[best] > now else None
 

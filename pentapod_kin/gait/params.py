@@ -51,6 +51,7 @@ RELATIVE: Mapping[str, float] = MappingProxyType({
     "gap_room": 0.16,             # 40 mm
     "escape_reach": 0.24,         # 60 mm
     "escape_step": 0.016,         # 4 mm
+    "pose_speed": 0.2,            # 0.05 m/s
 })
 
 #: The crawl preset's fractions: half the stability margin, 5 mm on the default robot.
@@ -148,6 +149,10 @@ class GaitParams:
     escape_reach, escape_step : float or None, scaled 0.24 L, 0.016 L [60, 4 mm]
         Crawling: radius and spacing of the body offsets searched for a place
         from which a held-up crawl can lift a leg.
+    pose_speed : float or None, scaled 0.2 L/s [0.05 m/s]
+        Posing: fastest the body's pose offset translates (each axis).
+    pose_rate : float, default 0.5
+        Posing: fastest its roll, pitch and yaw change, rad/s.
     fractions : mapping of str to float, default :data:`RELATIVE`
         The fraction of ``L`` that :meth:`for_robot` gives each scaled field
         left None (names missing from the mapping keep their default).
@@ -200,6 +205,8 @@ class GaitParams:
     gap_room: float | None = None
     escape_reach: float | None = None
     escape_step: float | None = None
+    pose_speed: float | None = None
+    pose_rate: float = 0.5
     fractions: Mapping[str, float] = field(default_factory=lambda: RELATIVE, hash=False)
 
     def __post_init__(self) -> None:
@@ -361,6 +368,8 @@ _RULES: dict[str, Callable[[Any, str], Any]] = {
     "gap_room": _length,
     "escape_reach": _length,
     "escape_step": _positive_length,
+    "pose_speed": _positive_length,
+    "pose_rate": positive,
 }
 
 assert set(_RULES) | {"fractions"} == {f.name for f in dataclasses.fields(GaitParams)}

@@ -13,6 +13,8 @@ Per tick (:meth:`Planner.step`), data flows one way:
    of the feet (:mod:`~pentapod_kin.gait.ground`);
 6. the body kernel (:mod:`~pentapod_kin.gait.body_motion`) moves the body as
    far along that twist as every limit allows;
+   (and the body's pose offset towards the one asked,
+   :mod:`~pentapod_kin.gait.posing`);
 7. the swing kernel (:mod:`~pentapod_kin.gait.swing`) advances every foot in
    the air as far as its servos allow;
 8. the stability margin is taken (:mod:`~pentapod_kin.gait.stability`).
@@ -37,6 +39,7 @@ from .crawl import Crawl
 from .footholds import Footholds
 from .ground import Ground
 from .params import GaitParams, ResolvedGaitParams
+from .posing import Posing
 from .stability import margin
 from .state import GaitState
 from .stepping import FreeGait, Stepping
@@ -187,8 +190,10 @@ command_timeout, touchdown_speed : optional
         active = np.ones(robot.n_legs, dtype=np.bool_)
         active[list(self._disabled)] = False
         pose = np.array([0.0, 0.0, robot.stand_height, 0.0, 0.0, 0.0])
+        self._posing = Posing(robot, p, self._dt, self._disabled)
         self._walk = w = Walk(pose, robot.neutral_feet + [0.0, 0.0, robot.stand_height],
-                              robot.neutral_feet.copy(), active)
+                              robot.neutral_feet.copy(), active, self._posing.leg_params)
+        w.offset = self._posing.offset
         # every foot down while the robot is placed (disabled legs leave after)
         w.contact[:] = True
         self._stepping.prepare(w)
@@ -292,7 +297,8 @@ command_timeout, touchdown_speed : optional
 
     # ---------------------------------------------------------------- streaming
 
-    def step(self, command: ArrayLike | None, contacts: ArrayLike | None = None) -> GaitState:
+    def step(self, command: ArrayLike | None, contacts: ArrayLike | None = None,
+             pose: ArrayLike | None = None) -> GaitState:
         """Advance one tick of ``dt`` under ``command``.
 
         Parameters
@@ -309,6 +315,10 @@ command_timeout, touchdown_speed : optional
             reading False goes on down at that speed until it reads True (or
             can reach no lower). Readings of stance feet are
             not used. Without ``contacts``, a foot touches down at its foothold.
+        pose : array-like, shape (6,), optional
+            Body pose offset ``(dx, dy, dz, roll, pitch, yaw)`` over the
+            gait's frame (:mod:`~pentapod_kin.gait.posing`); None keeps the
+            last. :attr:`GaitState.pose_offset` reports the offset reached.
 
         Returns
         -------
@@ -318,12 +328,15 @@ command_timeout, touchdown_speed : optional
         Raises
         ------
         ValueError
-            If ``command`` is not None or three finite numbers, or ``contacts``
-            is not a bool ``(n_legs,)`` array; the state is unchanged.
+            If ``command`` is not None or three finite numbers, ``contacts``
+            is not a bool ``(n_legs,)`` array, or ``pose`` is not an offset
+            (:func:`~pentapod_kin.gait.posing.as_offset`) or is given to a
+            crawl; the state is unchanged.
         """
         c = None if command is None else as_command(command)
         sensed = None if contacts is None else self._as_contacts(contacts)
-        self.advance(c, sensed)
+        offset = None if pose is None else self._posing.check(pose)
+        self.advance(c, sensed, offset)
         return self.state
 
     def reanchor(self, x: float, y: float, yaw: float) -> None:
@@ -391,16 +404,22 @@ command_timeout, touchdown_speed : optional
     def state(self) -> GaitState:
         """The current state (copies of the planner's arrays)."""
         w = self._walk
-        return GaitState(t=self.t, body=w.pose.copy(), feet=w.feet.copy(),
+        return GaitState(t=self.t, body=self._posing.body(w.pose), feet=w.feet.copy(),
                          contact=w.contact.copy(), angles=w.angles.copy(), margin=w.margin,
-                         velocity=w.velocity.copy(), phase=w.phase.copy())
+                         velocity=w.velocity.copy(), phase=w.phase.copy(),
+                         pose_offset=w.offset.copy())
 
     # ---------------------------------------------------------------- one tick
 
-    def advance(self, command: np.ndarray | None, sensed: np.ndarray | None = None) -> None:
+    def advance(self, command: np.ndarray | None, sensed: np.ndarray | None = None,
+                offset: np.ndarray | None = None) -> None:
         """One tick on checked input (``command`` (3,) float64 or None); see :meth:`step`."""
-        w, p, rise = self._walk, self._params, self._params.rise_fraction
+        w, p, rise, posing = self._walk, self._params, self._params.rise_fraction, self._posing
         command = self._watchdog(command)
+        if offset is not None:
+            posing.ask(offset)
+            w.leg_params, w.posed = posing.leg_params, True
+        posing.plan()
         if sensed is not None:
             sense_touchdown(w, sensed, rise)
         if not np.array_equal(command, w.command):
@@ -415,19 +434,22 @@ command_timeout, touchdown_speed : optional
         # low swing feet are held over the ground: no scuff at lift-off or touchdown
         held_feet, held_world = held(w, rise)
         w.scale = body_kernel(
-            self._robot._params, w.pose, twist, w.settle, self._dt, w.feet, w.contact,
-            w.angles, self._max_step, p.min_margin, p.min_margin + p.lift_margin_buffer,
-            p.lift_height, w.target_body, self._stepping.due, held_feet, held_world, w.active,
-            p.bisections, self._next_pose, self._next_angles,
+            w.leg_params, w.pose, twist, w.settle, posing.offset, posing.step, self._dt,
+            w.feet, w.contact, w.angles, self._max_step, p.min_margin,
+            p.min_margin + p.lift_margin_buffer, p.lift_height, w.target_body, w.swing_body,
+            self._stepping.due, held_feet, held_world, w.active, p.bisections,
+            self._next_pose, self._next_angles,
         )
         w.pose, self._next_pose = self._next_pose, w.pose
+        if posing.achieve():
+            posing.neutral(p, w.neutral)
         w.velocity = w.scale * twist
         if not w.all_down():
             hold_in_world(w, self._ground, rise)
         if sensed is not None:
             self._was_contact[:] = w.contact
         swing_kernel(
-            self._robot._params, w.pose, w.feet, w.swing_body, w.contact, w.phase,
+            w.leg_params, w.pose, w.feet, w.swing_body, w.contact, w.phase,
             w.target_body, w.start_z, w.swing_lift, self._du_max, w.angles, self._max_step,
             math.inf if sensed is None else p.touchdown_speed * self._dt, w.active, rise,
             p.bisections, self._next_angles,
@@ -436,7 +458,7 @@ command_timeout, touchdown_speed : optional
         if sensed is not None:
             probe_down(w, sensed, self._was_contact, self._du_max,
                        p.touchdown_speed * self._dt)
-        w.margin = float(margin(w.feet, w.contact, w.pose[0], w.pose[1]))
+        w.margin = float(margin(w.feet, w.contact, *w.com()))
         self.t += self._dt
 
     def _stance(self) -> np.ndarray:

@@ -12,6 +12,7 @@ from .._arrays import check_robot
 from ..limits import MAX_TICKS, MAX_TRAJECTORY_BYTES
 from ..robot import Robot
 from .planner import Planner
+from .posing import as_offset
 from .state import Trajectory
 
 __all__ = ["max_ticks", "simulate"]
@@ -31,7 +32,7 @@ def max_ticks(n_legs: int) -> int:
     -------
     int
     """
-    row_bytes = 8 * (1 + 6 + 3 * n_legs + 3 * n_legs + 1 + 3 + n_legs) + n_legs
+    row_bytes = 8 * (1 + 6 + 3 * n_legs + 3 * n_legs + 1 + 3 + n_legs + 6) + n_legs
     return min(MAX_TICKS, MAX_TRAJECTORY_BYTES // row_bytes - 1)
 
 
@@ -51,8 +52,22 @@ def _as_commands(commands: Any, limit: int) -> np.ndarray:
     return c
 
 
+def _as_poses(poses: ArrayLike, ticks: int) -> np.ndarray:
+    try:
+        p = np.asarray(poses, dtype=np.float64)
+    except (TypeError, ValueError) as exc:
+        raise ValueError(f"poses must be a real (T, 6) array, got {poses!r:.80}") from exc
+    if p.shape != (ticks, 6):
+        raise ValueError(f"poses must have shape ({ticks}, 6), one offset per command, got "
+                         f"shape {p.shape}")
+    for k in range(ticks):
+        as_offset(p[k], f"poses[{k}]")
+    return p
+
+
 def simulate(robot: Robot, commands: ArrayLike, dt: float = 0.01, received: ArrayLike | None = None,
-             progress: Callable[[int, int], None] | None = None, **options: Any) -> Trajectory:
+             progress: Callable[[int, int], None] | None = None, poses: ArrayLike | None = None,
+             **options: Any) -> Trajectory:
     """Run a :class:`Planner` from the standing pose over one command per tick.
 
     Parameters
@@ -69,6 +84,10 @@ def simulate(robot: Robot, commands: ArrayLike, dt: float = 0.01, received: Arra
     progress : callable, optional
         Called as ``progress(done, total)`` every thousand ticks and after
         the last, ``done`` the ticks run so far.
+    poses : array-like, shape (T, 6), optional
+        Row ``k`` is tick ``k``'s body pose offset ``(dx, dy, dz, roll,
+        pitch, yaw)`` (``Planner.step(..., pose=poses[k])``; metres and
+        radians). Not posed by default.
     **options
         Keyword arguments of :class:`Planner` (``params``, ``terrain``,
         ``disabled_legs``, ``start_pose``, the option fields).
@@ -82,7 +101,8 @@ def simulate(robot: Robot, commands: ArrayLike, dt: float = 0.01, received: Arra
     ------
     ValueError
         If ``commands`` is not a finite real ``(T, 3)`` array, ``received`` not a
-        bool ``(T,)`` array, ``T`` beyond :func:`max_ticks`, or an option is bad.
+        bool ``(T,)`` array, ``T`` beyond :func:`max_ticks`, ``poses`` not
+        ``(T, 6)`` offsets (see :meth:`Planner.step`), or an option is bad.
         Every check runs before the trajectory is allocated.
 
     Examples
@@ -101,7 +121,10 @@ def simulate(robot: Robot, commands: ArrayLike, dt: float = 0.01, received: Arra
         if fresh.dtype != np.bool_ or fresh.shape != (c.shape[0],):
             raise ValueError(f"received must be bool of shape ({c.shape[0]},), got "
                              f"{fresh.dtype} of shape {fresh.shape}")
+    offsets = None if poses is None else _as_poses(poses, c.shape[0])
     planner = Planner(robot, dt, **options)
+    if offsets is not None:
+        planner._posing.check(offsets[0])  # a crawl refuses posing before it starts
     rows = c.shape[0] + 1
     n = robot.n_legs
     t = np.empty(rows)
@@ -112,12 +135,15 @@ def simulate(robot: Robot, commands: ArrayLike, dt: float = 0.01, received: Arra
     margin = np.empty(rows)
     velocity = np.empty((rows, 3))
     phase = np.empty((rows, n))
-    walk = planner._walk
+    pose_offset = np.zeros((rows, 6))
+    walk, posing = planner._walk, planner._posing
     for i in range(rows):
         if i:
-            planner.advance(c[i - 1] if fresh[i - 1] else None)
+            planner.advance(c[i - 1] if fresh[i - 1] else None, None,
+                            None if offsets is None else offsets[i - 1])
         t[i] = planner.t
-        body[i] = walk.pose
+        body[i] = posing.body(walk.pose)
+        pose_offset[i] = walk.offset
         feet[i] = walk.feet
         contact[i] = walk.contact
         angles[i] = walk.angles
@@ -126,4 +152,4 @@ def simulate(robot: Robot, commands: ArrayLike, dt: float = 0.01, received: Arra
         phase[i] = walk.phase
         if progress is not None and i and (i % _PROGRESS_EVERY == 0 or i == rows - 1):
             progress(i, rows - 1)
-    return Trajectory(t, body, feet, contact, angles, margin, velocity, phase)
+    return Trajectory(t, body, feet, contact, angles, margin, velocity, phase, pose_offset)

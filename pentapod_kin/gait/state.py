@@ -11,7 +11,7 @@ their fields with :func:`numpy.array_equal` or :func:`numpy.allclose`.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 
@@ -27,7 +27,8 @@ class GaitState:
     t : float
         Time since the planner started, seconds.
     body : ndarray, shape (6,)
-        ``x, y, z, roll, pitch, yaw`` of the body in the world frame.
+        ``x, y, z, roll, pitch, yaw`` of the body in the world frame: the
+        posed body, the pose the legs carry (its origin is the centre of mass).
     feet : ndarray, shape (n_legs, 3)
         Foot positions in the world frame, metres.
     contact : ndarray of bool, shape (n_legs,)
@@ -40,6 +41,9 @@ class GaitState:
         Body velocity achieved this tick, ``(vx, vy, wz)`` in the body frame.
     phase : ndarray, shape (n_legs,)
         Swing phase in [0, 1) of each foot in the air, 0 for stance feet.
+    pose_offset : ndarray, shape (6,)
+        The body's pose offset reached, ``(dx, dy, dz, roll, pitch, yaw)``
+        over the gait's own frame (see :meth:`Planner.step`); zeros unposed.
     """
 
     t: float
@@ -50,6 +54,7 @@ class GaitState:
     margin: float
     velocity: np.ndarray
     phase: np.ndarray
+    pose_offset: np.ndarray = field(default_factory=lambda: np.zeros(6))
 
 
 @dataclass(frozen=True, eq=False)
@@ -61,7 +66,7 @@ class Trajectory:
     t : ndarray, shape (T + 1,)
         Time, seconds.
     body : ndarray, shape (T + 1, 6)
-        ``x, y, z, roll, pitch, yaw`` in the world frame.
+        ``x, y, z, roll, pitch, yaw`` in the world frame (the posed body).
     feet : ndarray, shape (T + 1, n_legs, 3)
         Foot positions in the world frame.
     contact : ndarray of bool, shape (T + 1, n_legs)
@@ -74,6 +79,9 @@ class Trajectory:
         Body velocity achieved in each tick (zeros in the first row).
     phase : ndarray, shape (T + 1, n_legs)
         Swing phase of each foot, 0 in stance.
+    pose_offset : ndarray, shape (T + 1, 6)
+        The body's pose offset reached (:attr:`GaitState.pose_offset`);
+        zeros when not given.
     """
 
     t: np.ndarray
@@ -84,9 +92,14 @@ class Trajectory:
     margin: np.ndarray
     velocity: np.ndarray
     phase: np.ndarray
+    pose_offset: np.ndarray | None = None
+
+    def __post_init__(self) -> None:
+        if self.pose_offset is None:
+            object.__setattr__(self, "pose_offset", np.zeros((self.t.shape[0], 6)))
 
     def row(self, k: int) -> GaitState:
         """Row ``k`` as a :class:`GaitState` (views into this trajectory's arrays)."""
         return GaitState(float(self.t[k]), self.body[k], self.feet[k], self.contact[k],
                          self.angles[k], float(self.margin[k]), self.velocity[k],
-                         self.phase[k])
+                         self.phase[k], self.pose_offset[k])

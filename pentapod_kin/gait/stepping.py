@@ -99,7 +99,7 @@ class Stepping:
         remaining[leg] = False
         if need is None:
             need = self.params.min_margin + self.params.lift_margin_buffer
-        if margin(walk.feet, remaining, walk.pose[0], walk.pose[1]) < need:
+        if margin(walk.feet, remaining, *walk.com()) < need:
             return False
         footholds = self.footholds
         target = (footholds.choose(walk, leg, command, self.chord_rule) if support_for is None

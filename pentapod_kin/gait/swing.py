@@ -18,6 +18,7 @@ from numpy.typing import NDArray
 from .._core._boundary import solve_foot
 from .._core._config import JIT
 from .._core._frames import rotation_rows, to_body, to_world
+from .._core._params import N_PARAMS
 from ..frames import pose_to_body, pose_to_world
 from .ground import Ground
 from .walk import Walk
@@ -134,7 +135,9 @@ def swing_kernel(p: _F, pose: _F, feet: _F, swing_body: _F, contact: _B, phase: 
     allow, so it leaves and meets the ground straight up and down while the
     body moves on. A foot coming down
     drops at most ``max_drop`` a tick. A leg not ``active`` (disabled) is
-    carried by the body at ``swing_body``.
+    carried by the body at ``swing_body``. With posed parameters ``p`` a
+    foot that finds no step keeps its place in the body frame, its angles
+    solved anew.
     """
     r = rotation_rows(pose[3], pose[4], pose[5])
     for leg in range(feet.shape[0]):
@@ -150,6 +153,10 @@ def swing_kernel(p: _F, pose: _F, feet: _F, swing_body: _F, contact: _B, phase: 
         u0 = phase[leg]
         x, y, z = swing_body[leg, 0], swing_body[leg, 1], swing_body[leg, 2]
         tx, ty, tz = target_body[leg, 0], target_body[leg, 1], target_body[leg, 2]
+        if p.shape[1] > N_PARAMS:
+            # posed legs may have moved under the foot: its angles where it is
+            # stand if no step is found
+            solve_within(p, leg, x, y, z, prev, max_step, angles)
         if u0 <= rise or u0 >= 1.0 - rise:
             hx, hy, hz = to_body(r, pose, feet[leg, 0], feet[leg, 1], feet[leg, 2])
             if solve_within(p, leg, hx, hy, hz, prev, max_step, angles):

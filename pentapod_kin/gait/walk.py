@@ -10,7 +10,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..frames import pose_to_body
+from ..frames import pose_rotation, pose_to_body
 
 __all__ = ["Walk"]
 
@@ -44,10 +44,18 @@ class Walk:
         Fraction of the twist achieved last tick.
     margin : float
         Stability margin now.
+    leg_params : ndarray
+        The parameters of every leg solve: the robot's, or a posed copy
+        carrying ``offset`` (:mod:`~pentapod_kin.gait.posing`).
+    offset : ndarray, shape (6,)
+        Pose offset of the body over ``pose`` (zeros unless posed).
+    posed : bool
+        Whether the body has been posed (the centre of mass is then the
+        posed body's origin).
     """
 
     def __init__(self, pose: np.ndarray, feet: np.ndarray, neutral: np.ndarray,
-                 active: np.ndarray) -> None:
+                 active: np.ndarray, leg_params: np.ndarray) -> None:
         n = feet.shape[0]
         self.pose = pose
         self.feet = feet
@@ -66,10 +74,20 @@ class Walk:
         self.settle = np.zeros(3)
         self.scale = 1.0
         self.margin = 0.0
+        self.leg_params = leg_params
+        self.offset = np.zeros(6)
+        self.posed = False
 
     def feet_body(self) -> np.ndarray:
         """Feet in the body frame."""
         return pose_to_body(self.pose, self.feet)
+
+    def com(self) -> tuple[float, float]:
+        """World ``x, y`` of the centre of mass: the (posed) body origin."""
+        if not self.posed:
+            return self.pose[0], self.pose[1]
+        x, y, _ = self.pose[:3] + pose_rotation(self.pose) @ self.offset[:3]
+        return x, y
 
     def all_down(self) -> bool:
         """Whether every working foot is on the ground."""
