@@ -176,10 +176,13 @@ class PostureMachine:
         """Ask to stand (up, if sitting); walking goes on once standing."""
         self._sit_wanted = False
 
-    def tick(self, command: np.ndarray | None, t: float) -> GaitState:
+    def tick(self, command: np.ndarray | None, t: float,
+             pose: np.ndarray | None = None) -> GaitState:
         """Advance one ``dt``: walk on ``command`` (None: no fresh one) or play a posture row.
 
-        ``t`` is the time stamped on the state returned.
+        ``t`` is the time stamped on the state returned; ``pose`` is the body's
+        pose offset for :meth:`Planner.step` (None keeps the last). A posed
+        body is brought back to a zero offset before it sits down.
         """
         if self.posture is Posture.SITTING and not self._sit_wanted:
             self._queue(Posture.STANDING_UP,
@@ -190,8 +193,12 @@ class PostureMachine:
             if not self._rows:
                 self._sequence_done()
         elif self.posture is Posture.STANDING:
-            self.state = replace(self.planner.step(command), t=t)
-            if self._sit_wanted and self.state.contact.all() and not self.state.velocity.any():
+            posed = self.state.pose_offset.any()
+            if self._sit_wanted and posed:
+                pose = np.zeros(6)
+            self.state = replace(self.planner.step(command, pose=pose), t=t)
+            if (self._sit_wanted and self.state.contact.all() and not self.state.velocity.any()
+                    and not self.state.pose_offset.any()):
                 self._begin_sitting()
         else:
             self.state = replace(self.state, t=t)

@@ -13,7 +13,11 @@ back. This module is the robot's end of that link:
   command" to the planner's watchdog (which stops the robot when commands stop
   coming), and sits the robot down and stands it up again;
 - :func:`encode_pulse_frame` / :func:`decode_pulse_frame` are the frame that
-  forwards servo pulse widths to a robot's microcontroller.
+  forwards servo pulse widths to a robot's microcontroller;
+- :func:`encode_pose` / :class:`PoseDecoder` are the pose frame, a second
+  frame type carrying the body's pose offset (layout in
+  :mod:`pentapod_kin.remote.pose_frame`); the walk frame is unchanged, and
+  :meth:`Controller.submit_pose` hands a decoded pose to the planner.
 
 Command frame (all multi-byte fields little-endian)::
 
@@ -51,22 +55,40 @@ from .frame import (
     crc16_ccitt_false,
     encode,
 )
+from .pose_frame import (
+    MAX_WIRE_SHIFT,
+    MAX_WIRE_TILT,
+    MAX_WIRE_YAW,
+    POSE_FRAME_SIZE,
+    POSE_SYNC,
+    PoseCommand,
+    PoseDecoder,
+    encode_pose,
+)
 from .pulse_frame import PULSE_SYNC, decode_pulse_frame, encode_pulse_frame
 
 __all__ = [
     "COMMAND_FRAME_SIZE",
     "COMMAND_SYNC",
     "MAX_WIRE_SPEED",
+    "MAX_WIRE_SHIFT",
+    "MAX_WIRE_TILT",
     "MAX_WIRE_TURN_RATE",
+    "MAX_WIRE_YAW",
+    "POSE_FRAME_SIZE",
+    "POSE_SYNC",
     "PULSE_SYNC",
     "Command",
     "Controller",
     "Decoder",
     "DecoderCounts",
     "Mode",
+    "PoseCommand",
+    "PoseDecoder",
     "Posture",
     "crc16_ccitt_false",
     "decode_pulse_frame",
     "encode",
+    "encode_pose",
     "encode_pulse_frame",
 ]

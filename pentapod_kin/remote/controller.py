@@ -18,6 +18,7 @@ import numpy as np
 from .._scalars import positive
 from ..gait import GaitState, Planner, Posture, PostureMachine
 from .frame import Command, Mode
+from .pose_frame import PoseCommand
 
 __all__ = ["Controller", "Posture"]
 
@@ -84,7 +85,10 @@ class Controller:
         self.ignored_walks = 0
         #: Time since the controller started, seconds.
         self.t = 0.0
+        #: The body pose offset last received, ``(dx, dy, dz, roll, pitch, yaw)``.
+        self.pose = np.zeros(6)
         self._fresh = False
+        self._fresh_pose = False
 
     @property
     def planner(self) -> Planner:
@@ -138,6 +142,16 @@ class Controller:
         self.target = self.clip(command.velocity) if walking else np.zeros(3)
         self._fresh = True
 
+    def submit_pose(self, command: PoseCommand) -> None:
+        """Hand over a decoded pose frame: the planner aims at its offset from the next tick.
+
+        The planner clips the offset to what the robot can reach (and brings
+        the body back level before sitting down); the offset reached is the
+        state's ``pose_offset``.
+        """
+        self.pose = np.array(command.offset, dtype=np.float64)
+        self._fresh_pose = True
+
     def clip(self, velocity: Any) -> np.ndarray:
         """``velocity`` limited to ``max_speed`` and ``max_turn_rate``.
 
@@ -162,6 +176,8 @@ class Controller:
     def tick(self) -> GaitState:
         """Advance one ``dt``; returns the robot's state in the world frame."""
         fresh, self._fresh = self._fresh, False
+        posed, self._fresh_pose = self._fresh_pose, False
         self.ticks_since_command = 0 if fresh else self.ticks_since_command + 1
         self.t += self.dt
-        return self.body.tick(self.target if fresh else None, self.t)
+        return self.body.tick(self.target if fresh else None, self.t,
+                              self.pose if posed else None)
