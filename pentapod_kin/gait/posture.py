@@ -196,7 +196,9 @@ class PostureMachine:
             posed = self.state.pose_offset.any()
             if self._sit_wanted and posed:
                 pose = np.zeros(6)
-            self.state = replace(self.planner.step(command, pose=pose), t=t)
+            state = (self.planner.step(command) if pose is None
+                     else self.planner.step(command, pose=pose))
+            self.state = replace(state, t=t)
             if (self._sit_wanted and self.state.contact.all() and not self.state.velocity.any()
                     and not self.state.pose_offset.any()):
                 self._begin_sitting()
