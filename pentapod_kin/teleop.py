@@ -43,10 +43,12 @@ The state message is ``{"type": "state", ...}`` with lengths in metres and
 angles in radians: ``body`` (6,), ``feet`` (n_legs, 3) world frame, ``legs``
 (n_legs, 4, 2) the hip, femur joint, knee and foot in the body frame seen from
 above, ``contact``, ``margin`` (None while no foot bears weight), ``velocity`` (3,)
-achieved, ``command`` (3,) sent to the planner, ``rate_hz`` and ``age_s`` of
+achieved, ``pose_offset`` (6,) the body's pose offset reached (the page's
+height and tilt sliders send pose frames, :mod:`pentapod_kin.remote.pose_frame`),
+``command`` (3,) sent to the planner, ``rate_hz`` and ``age_s`` of
 the commands, the mode, the ``posture`` (standing, sitting_down, sitting,
 standing_up) and the drop counts (with the controller's ``ignored_walks`` and
-``sit_refusals``).
+``sit_refusals``), and ``pose_counts`` of the pose frames.
 """
 
 from __future__ import annotations
@@ -77,7 +79,7 @@ from .limits import (
     MIN_TELEOP_DT,
     TELEOP_DT_HEADROOM,
 )
-from .remote import Controller, Decoder, encode_pulse_frame
+from .remote import POSE_SYNC, Controller, Decoder, PoseDecoder, encode_pulse_frame
 from .robot import Robot
 from .servo import ServoMap
 from .teleop_clients import Client, Clients
@@ -215,6 +217,8 @@ class TeleopServer:
         self.port = port
         self.token = token
         self.decoder = Decoder()
+        #: Decoder of the pose frames (the height and tilt sliders).
+        self.pose_decoder = PoseDecoder()
         self.serial = serial
         if serial is not None and servo_map is None:
             servo_map = ServoMap(robot)
@@ -232,7 +236,7 @@ class TeleopServer:
         #: The connected clients and their roles (:mod:`pentapod_kin.teleop_clients`).
         self.clients = Clients(max_watchers, positive(idle_control_s, "idle_control_s"),
                                positive(client_timeout_s, "client_timeout_s"), self.drops,
-                               self.decoder.new_session)  # a new sender numbers afresh
+                               self._new_sender)  # a new sender numbers afresh
         self._pulse_seq = 0
         self._runner: Any = None
         self._listener: Any = None
@@ -360,6 +364,7 @@ class TeleopServer:
             "margin": (round(float(state.margin), _DECIMALS) if math.isfinite(state.margin)
                        else None),
             "velocity": np.round(state.velocity, _DECIMALS).tolist(),
+            "pose_offset": np.round(state.pose_offset, _DECIMALS).tolist(),
             "command": np.round(self.controller.target, _DECIMALS).tolist(),
             "mode": self.controller.mode.name.lower(),
             "posture": self.controller.posture.name.lower(),
@@ -373,6 +378,7 @@ class TeleopServer:
             "counts": {**self.decoder.counts.as_dict(), **self.drops,
                        "ignored_walks": self.controller.ignored_walks,
                        "sit_refusals": self.controller.sit_refusals},
+            "pose_counts": self.pose_decoder.counts.as_dict(),
         }
 
     def _publish(self, state: Any) -> None:
@@ -437,12 +443,22 @@ class TeleopServer:
                       "stand_height": self.robot.stand_height},
         }
 
+    def _new_sender(self) -> None:
+        """Let both decoders take the frames of a new controlling client, numbered afresh."""
+        self.decoder.new_session()
+        self.pose_decoder.new_session()
+
     def _on_frame(self, client: Client, data: bytes) -> None:
         if client is not self.clients.controlling:
             self.drops["from_watcher"] += 1
             return
         if self.fault is not None:  # no commands after a fault: the watchdog stops the robot
             self.drops["faults"] += 1
+            return
+        if data[:2] == POSE_SYNC:
+            pose = self.pose_decoder.feed_frame(data)
+            if pose is not None:
+                self.controller.submit_pose(pose)
             return
         command = self.decoder.feed_frame(data)
         if command is not None:

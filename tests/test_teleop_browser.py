@@ -3,12 +3,14 @@
 The page is loaded on a phone-sized viewport, a finger drags the joystick and
 the simulated robot walks; the page is closed with the finger still down and
 the robot stops through the watchdog; the Sit button sits it down (the page
-says so) and Stand stands it up where it sat, to walk on. Locally, without
+says so) and Stand stands it up where it sat, to walk on; the height and tilt
+sliders pose the body. Locally, without
 chromium, chromedriver or selenium, the tests skip with the reason; under CI
 (``CI=true``) they fail instead, so that CI never passes without running them.
 """
 
 import asyncio
+import math
 import os
 import shutil
 import tempfile
@@ -216,3 +218,36 @@ def test_sit_and_stand_buttons(browser, server):
              "the page to show it standing")
     finger_drag(browser, "stick", 0, -PUSH * rect["height"] / 2)
     wait_for(lambda: server.latest.body[0] > place[0] + 0.02, "the robot to walk on")
+
+
+def set_slider(browser, element_id, value):
+    """Move a range input as a finger would: its value, then the input event."""
+    browser.execute_script(
+        "const el = document.getElementById(arguments[0]); el.value = arguments[1];"
+        "el.dispatchEvent(new Event('input', {bubbles: true}));", element_id, str(value))
+
+
+def test_height_and_tilt_sliders_pose_the_simulated_body(browser, server):
+    open_page(browser, server)
+    set_slider(browser, "height", -30)
+    set_slider(browser, "pitch", 10)
+    # standing, the body follows as far as the feet where they stand can still lift
+    wait_for(lambda: server.latest.body[2] < ROBOT.stand_height - 0.01
+             and server.latest.body[4] > math.radians(5.0), "the body to lower and pitch")
+    assert server.pose_decoder.counts.accepted >= 2 and server.pose_decoder.counts.rejected == 0
+    # walking, the feet step to where the posed legs can stand, and it gets all the way
+    rect = browser.find_element("id", "stick").rect
+    finger_drag(browser, "stick", 0, -PUSH * rect["height"] / 2)
+    want = (ROBOT.stand_height - 0.03, math.radians(10.0))
+    wait_for(lambda: abs(server.latest.body[2] - want[0]) < 1e-6
+             and abs(server.latest.body[4] - want[1]) < 1e-6, "the body to lower and pitch fully")
+    wait_for(lambda: browser.find_element("id", "pose-dz").text == "-30 mm"
+             and browser.find_element("id", "pose-pitch").text == "10°",
+             "the page to show the pose reached")
+    wait_for(lambda: server.latest.body[0] > 0.05, "the posed robot to walk 5 cm forward")
+    finger_up(browser)
+    set_slider(browser, "roll", -8)
+    wait_for(lambda: abs(server.latest.body[3] + math.radians(8.0)) < 1e-6, "the body to roll")
+    browser.find_element("id", "level").click()
+    wait_for(lambda: not server.latest.pose_offset.any(), "Level to bring the body back")
+    assert abs(server.latest.body[2] - ROBOT.stand_height) < 1e-9

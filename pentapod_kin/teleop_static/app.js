@@ -4,6 +4,9 @@
 // Command frame (pentapod_kin/remote/frame.py, README "Remote control"), little-endian:
 //   0xA5 0x5A | LEN=15 | mode u8 | seq u16 | vx f32 | vy f32 | wz f32 | CRC-16/CCITT-FALSE u16
 // vx forward, vy left (m/s), wz counter-clockwise (rad/s); CRC over LEN..wz.
+// Pose frame (pentapod_kin/remote/pose_frame.py), little-endian, sent when a pose
+// slider moves and once a second (the robot keeps the last pose):
+//   0xA5 0x4F | LEN=26 | seq u16 | dx dy dz f32 (m) | roll pitch yaw f32 (rad) | CRC u16
 "use strict";
 
 const FRAME_SIZE = 20;
@@ -48,6 +51,23 @@ function commandFrame(mode, vx, vy, wz) {
   view.setFloat32(14, wz, true);
   view.setUint16(18, crc16(bytes, 2, 18), true);
   seq = (seq + 1) & 0xffff;
+  return buf;
+}
+
+const POSE_FRAME_SIZE = 31;
+const POSE_PERIOD_MS = 1000;
+let poseSeq = 0;
+function poseFrame(offset) {
+  const buf = new ArrayBuffer(POSE_FRAME_SIZE);
+  const view = new DataView(buf);
+  const bytes = new Uint8Array(buf);
+  view.setUint8(0, 0xa5);
+  view.setUint8(1, 0x4f);
+  view.setUint8(2, 26);
+  view.setUint16(3, poseSeq, true);
+  offset.forEach((v, i) => view.setFloat32(5 + 4 * i, v, true));
+  view.setUint16(29, crc16(bytes, 2, 29), true);
+  poseSeq = (poseSeq + 1) & 0xffff;
   return buf;
 }
 
@@ -191,6 +211,19 @@ bindPad($("stick"), "stick", stickMove);
 bindPad($("turnbar"), "turn", turnMove);
 setInterval(() => { if (active.size > 0) sendWalk(); }, SEND_PERIOD_MS);
 
+// body pose: height (mm) and tilt (degrees) over the gait, sent as pose frames
+const DEG = Math.PI / 180;
+function sendPose() {
+  const dz = Number($("height").value) / 1000;
+  send(poseFrame([0, 0, dz, Number($("roll").value) * DEG, Number($("pitch").value) * DEG, 0]));
+}
+for (const id of ["height", "roll", "pitch"]) $(id).addEventListener("input", sendPose);
+$("level").addEventListener("click", () => {
+  for (const id of ["height", "roll", "pitch"]) $(id).value = 0;
+  sendPose();
+});
+setInterval(sendPose, POSE_PERIOD_MS);
+
 for (const name of ["stand", "sit", "stop"]) {
   $(name).addEventListener("click", () => {
     releaseAll();
@@ -219,6 +252,10 @@ function onState(s) {
   $("rate").textContent = `${s.rate_hz.toFixed(0)} Hz`;
   const mm = (v) => `${Math.round(v * 1000) || 0}`;   // "|| 0": no "-0"
   $("pos").textContent = `${mm(x)}, ${mm(y)}`;
+  const [, , dz, roll, pitch] = s.pose_offset;   // the pose reached
+  $("pose-dz").textContent = `${mm(dz)} mm`;
+  $("pose-roll").textContent = `${Math.round(roll / DEG) || 0}°`;
+  $("pose-pitch").textContent = `${Math.round(pitch / DEG) || 0}°`;
   $("mode").textContent = POSTURE_TEXT[s.posture]
     || (s.timed_out && s.mode === "walk" ? "idle" : s.mode);
   if (teleop.role === "watch") {
