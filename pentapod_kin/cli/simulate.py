@@ -5,7 +5,7 @@ from __future__ import annotations
 import argparse
 import math
 from collections.abc import Callable
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
@@ -33,7 +33,19 @@ from ._common import (
 if TYPE_CHECKING:
     from ..gait import Trajectory
 
-__all__ = ["add_parser", "cmd_simulate"]
+__all__ = ["add_parser", "cmd_simulate", "parse_pose"]
+
+
+_finite = float_in()
+
+
+def parse_pose(text: str) -> np.ndarray:
+    """Parse ``DZ,ROLL,PITCH`` (metres, degrees) into a body pose offset (argparse type)."""
+    parts = text.split(",")
+    if len(parts) != 3:
+        raise argparse.ArgumentTypeError(f"give DZ,ROLL,PITCH (metres, degrees), got {text!r}")
+    dz, roll, pitch = (_finite(part) for part in parts)
+    return np.array([0.0, 0.0, dz, math.radians(roll), math.radians(pitch), 0.0])
 
 #: A command is "beyond the robot" when the second half of the walk reaches less
 #: than this fraction of it (the start-up transient left out).
@@ -63,6 +75,9 @@ def add_parser(subparsers: argparse._SubParsersAction,
                    metavar="LEG",
                    help="legs out of use: the others crawl, margin 5 mm (default limits "
                         "are widened beside the gap, see Robot.for_disabled_legs)")
+    p.add_argument("--pose", type=parse_pose, metavar="DZ,ROLL,PITCH",
+                   help="pose the body over the gait: height change (m), roll and pitch "
+                        "(degrees); write it --pose=DZ,ROLL,PITCH, a value may start with -")
     p.add_argument("--out", metavar="FILE.gif|FILE.png",
                    help="write an animation (.gif) or a summary figure (other extensions)")
     p.add_argument("--fps", type=float_in(MIN_FPS, MAX_FPS), default=15.0,
@@ -126,7 +141,9 @@ def cmd_simulate(args: argparse.Namespace, robot: Robot) -> None:
     progress = _progress(ticks, args.seconds)
     try:
         robot = crawl_robot(robot, args.disabled_legs)
-        options = {"disabled_legs": tuple(args.disabled_legs)}
+        options: dict[str, Any] = {"disabled_legs": tuple(args.disabled_legs)}
+        if args.pose is not None:
+            options["poses"] = np.tile(args.pose, (ticks, 1))
         traj = simulate(robot, commands, dt=args.dt, terrain=args.terrain, progress=progress,
                         **options)
     except ValueError as exc:
@@ -136,6 +153,10 @@ def cmd_simulate(args: argparse.Namespace, robot: Robot) -> None:
     print(f"distance {path:.3f} m in {traj.t[-1]:.2f} s, "
           f"mean speed {path / traj.t[-1]:.3f} m/s, turned {math.degrees(turned):.1f} deg, "
           f"minimum margin {traj.margin.min() * 1000:.1f} mm")
+    if args.pose is not None:
+        _, _, dz, roll, pitch, _ = traj.pose_offset[-1]
+        print(f"pose reached: dz {dz * 1000:.1f} mm, roll {math.degrees(roll):.1f} deg, "
+              f"pitch {math.degrees(pitch):.1f} deg")
     note = _beyond_the_robot(args, traj)
     if note is not None:
         print(note)
