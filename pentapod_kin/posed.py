@@ -22,10 +22,17 @@ import numpy as np
 
 from ._arrays import as_leg_batch, check_out, check_robot
 from ._core._parallel import run_batch
-from ._core._posed import forward_posed_kernel, inverse_posed_kernel, inverse_posed_kernel_parallel
+from ._core._posed import (
+    forward_posed_kernel,
+    inverse_posed_kernel,
+    inverse_posed_kernel_parallel,
+    inverse_posed_one_kernel,
+)
 from .robot import Robot
 
 __all__ = ["as_poses", "forward_posed", "inverse_posed"]
+
+_FLOAT64 = np.dtype(np.float64)
 
 
 def as_poses(value: Any, name: str = "body_pose") -> np.ndarray:
@@ -67,15 +74,15 @@ def _batches(robot: Robot, body_pose: Any, values: Any,
              name: str) -> tuple[np.ndarray, np.ndarray, tuple[int, ...], np.dtype]:
     """Check, broadcast and flatten poses to ``(M, 6)`` and ``values`` to ``(M, n, 3)``."""
     check_robot(robot)
+    n = robot.n_legs
     poses = as_poses(body_pose)
-    a = as_leg_batch(values, robot.n_legs, name)
+    a = as_leg_batch(values, n, name)
     try:
         batch = np.broadcast_shapes(poses.shape[:-1], a.shape[:-2])
     except ValueError as exc:
         raise ValueError(f"the leading axes of body_pose {poses.shape} and {name} {a.shape} "
                          "do not broadcast") from exc
     dtype = np.result_type(poses.dtype, a.dtype)
-    n = robot.n_legs
     flat_poses = np.broadcast_to(poses, (*batch, 6)).reshape(-1, 6)
     flat = np.broadcast_to(a, (*batch, n, 3)).reshape(-1, n, 3)
     return flat_poses, flat, batch, dtype
@@ -128,6 +135,17 @@ def inverse_posed(
     >>> angles.shape, bool(ok.all())
     ((5, 3), True)
     """
+    if (out is None and type(robot) is Robot and type(body_pose) is np.ndarray
+            and type(feet_world) is np.ndarray and body_pose.dtype is _FLOAT64
+            and feet_world.dtype is _FLOAT64):
+        # one control cycle: the kernel checks the shapes (False: not one pose)
+        angles = np.empty((robot.n_legs, 3))
+        ok = np.empty(robot.n_legs, dtype=np.bool_)
+        try:
+            if inverse_posed_one_kernel(feet_world, body_pose, robot._params, angles, ok):
+                return angles, ok
+        except TypeError:  # not C-contiguous: the checked path
+            pass
     poses, feet, batch, dtype = _batches(robot, body_pose, feet_world, "feet_world")
     n = robot.n_legs
     shape = (*batch, n, 3)

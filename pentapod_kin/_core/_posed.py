@@ -2,8 +2,8 @@
 
 A batch is ``M`` body poses ``(M, 6)`` with their world feet ``(M, n, 3)``.
 Like the plain inverse kernels they work on blocks of :data:`BLOCK` poses: the
-rotation rows and position of each pose of the block go into contiguous
-scratch rows once, then for each leg the block's feet are moved into the body
+rotation rows (vector sine and cosine) and position of each pose of the block
+go into contiguous scratch rows once, then for each leg the block's feet are moved into the body
 frame and solved in one loop over contiguous rows, with the leg's constants as
 scalars. Every coordinate is taken to float64 on load, so float32 input is
 solved in float64 and only rounded when stored.
@@ -12,11 +12,12 @@ solved in float64 and only rounded when stored.
 import math
 
 import numpy as np
-from numba import njit, prange
+from numba import njit, prange, types
 
 from ._config import BLOCK, JIT, PARALLEL_CHUNKS, PARALLEL_JIT
 from ._frames import rotation_rows, to_body, to_world
 from ._leg import ik_constants, leg_plane, leg_to_body, solve_leg
+from ._vmath import SINCOS_MAX_ARG, sincos
 
 #: Scratch rows: 9 rotation entries and 3 position coordinates per pose, then
 #: three body-frame coordinates and three angles of one leg.
@@ -25,16 +26,45 @@ _LEG_ROWS = 6
 
 
 @njit(inline="always", **JIT)
+def _rows_of(cr, sr, cp, sp, cy, sy):
+    """Return the nine entries of :func:`._frames.rotation_rows` from the angles' cos/sin."""
+    return (
+        cy * cp, cy * sp * sr - sy * cr, cy * sp * cr + sy * sr,
+        sy * cp, sy * sp * sr + cy * cr, sy * sp * cr - cy * sr,
+        -sp, cp * sr, cp * cr,
+    )
+
+
+@njit(inline="always", **JIT)
 def _load_poses(poses, k0, count, frame):
-    """Rotation rows and positions of ``poses[k0:k0 + count]`` into ``frame``."""
+    """Rotation rows and positions of ``poses[k0:k0 + count]`` into ``frame``.
+
+    The vector sine and cosine (a loop that packs into SIMD code); angles
+    beyond their range reduction take libm's, through ``rotation_rows``.
+    """
+    huge = 0
     for i in range(count):
-        r = rotation_rows(float(poses[k0 + i, 3]), float(poses[k0 + i, 4]),
-                          float(poses[k0 + i, 5]))
+        roll = float(poses[k0 + i, 3])
+        pitch = float(poses[k0 + i, 4])
+        yaw = float(poses[k0 + i, 5])
+        sr, cr = sincos(roll)
+        sp, cp = sincos(pitch)
+        sy, cy = sincos(yaw)
+        r = _rows_of(cr, sr, cp, sp, cy, sy)
         for j in range(9):
             frame[j, i] = r[j]
         frame[9, i] = float(poses[k0 + i, 0])
         frame[10, i] = float(poses[k0 + i, 1])
         frame[11, i] = float(poses[k0 + i, 2])
+        huge += (abs(roll) > SINCOS_MAX_ARG) | (abs(pitch) > SINCOS_MAX_ARG) | (
+            abs(yaw) > SINCOS_MAX_ARG)
+    if huge:  # rare: libm
+        for i in range(count):
+            roll, pitch, yaw = poses[k0 + i, 3], poses[k0 + i, 4], poses[k0 + i, 5]
+            if max(abs(roll), abs(pitch), abs(yaw)) > SINCOS_MAX_ARG:
+                r = rotation_rows(float(roll), float(pitch), float(yaw))
+                for j in range(9):
+                    frame[j, i] = r[j]
 
 
 @njit(inline="always", **JIT)
@@ -55,6 +85,9 @@ def _inverse_posed_blocks(feet, poses, p, angles, ok, first, last):
     width = min(BLOCK, n_poses)
     frame = np.empty((_POSE_ROWS, width))
     rows = np.empty((_LEG_ROWS, width))
+    good = np.empty(width, dtype=np.bool_)
+    xs, ys, zs = rows[0], rows[1], rows[2]
+    thetas, phis, alphas = rows[3], rows[4], rows[5]
     for block in range(first, last):
         k0 = block * BLOCK
         count = min(BLOCK, n_poses - k0)
@@ -63,15 +96,16 @@ def _inverse_posed_blocks(feet, poses, p, angles, ok, first, last):
             _leg_to_body(feet, leg, k0, count, frame, rows)
             k = ik_constants(p, leg)
             for i in range(count):
-                theta, phi, alpha, good = solve_leg(rows[0, i], rows[1, i], rows[2, i], k)
-                rows[3, i] = theta if good else math.nan
-                rows[4, i] = phi if good else math.nan
-                rows[5, i] = alpha if good else math.nan
-                ok[k0 + i, leg] = good
+                theta, phi, alpha, reached = solve_leg(xs[i], ys[i], zs[i], k)
+                thetas[i] = theta if reached else math.nan
+                phis[i] = phi if reached else math.nan
+                alphas[i] = alpha if reached else math.nan
+                good[i] = reached
             for i in range(count):
-                angles[k0 + i, leg, 0] = rows[3, i]
-                angles[k0 + i, leg, 1] = rows[4, i]
-                angles[k0 + i, leg, 2] = rows[5, i]
+                angles[k0 + i, leg, 0] = thetas[i]
+                angles[k0 + i, leg, 1] = phis[i]
+                angles[k0 + i, leg, 2] = alphas[i]
+                ok[k0 + i, leg] = good[i]
 
 
 @njit(inline="always", **JIT)
@@ -94,6 +128,42 @@ def inverse_posed_kernel_parallel(feet, poses, p, angles, ok):
         first = chunk * n_blocks // n_chunks
         last = (chunk + 1) * n_blocks // n_chunks
         _inverse_posed_blocks(feet, poses, p, angles, ok, first, last)
+
+
+_ROW = types.Array(types.float64, 1, "C")
+_ROW_READONLY = types.Array(types.float64, 1, "C", readonly=True)
+_LEGS = types.Array(types.float64, 2, "C")
+_LEGS_READONLY = types.Array(types.float64, 2, "C", readonly=True)
+_MASK = types.Array(types.boolean, 1, "C")
+
+
+@njit([types.boolean(feet, pose, _LEGS_READONLY, _LEGS, _MASK)
+       for feet in (_LEGS, _LEGS_READONLY) for pose in (_ROW, _ROW_READONLY)], **JIT)
+def inverse_posed_one_kernel(feet, pose, p, angles, ok):
+    """:func:`inverse_posed_kernel` for one pose ``(6,)`` and its feet ``(n, 3)``.
+
+    Compiled only for C-contiguous float64 input and writeable outputs
+    (anything else is a TypeError), so a control cycle pays no type dispatch.
+    Returns False, writing nothing, unless the shapes fit the robot.
+    """
+    n = p.shape[0]
+    if not (feet.shape[0] == n and feet.shape[1] == 3 and pose.shape[0] == 6
+            and angles.shape[0] == n and angles.shape[1] == 3 and ok.shape[0] == n):
+        return False
+    sr, cr = sincos(pose[3])
+    sp, cp = sincos(pose[4])
+    sy, cy = sincos(pose[5])
+    r = _rows_of(cr, sr, cp, sp, cy, sy)
+    if max(abs(pose[3]), abs(pose[4]), abs(pose[5])) > SINCOS_MAX_ARG:
+        r = rotation_rows(pose[3], pose[4], pose[5])
+    for leg in range(n):
+        bx, by, bz = to_body(r, pose, feet[leg, 0], feet[leg, 1], feet[leg, 2])
+        theta, phi, alpha, reached = solve_leg(bx, by, bz, ik_constants(p, leg))
+        angles[leg, 0] = theta if reached else math.nan
+        angles[leg, 1] = phi if reached else math.nan
+        angles[leg, 2] = alpha if reached else math.nan
+        ok[leg] = reached
+    return True
 
 
 @njit(**JIT)
