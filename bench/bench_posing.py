@@ -11,7 +11,8 @@ angles put down from them):
   :func:`pentapod_kin.inverse`, what a user would write without the kernel.
 
 Each timing is the best of several repeats (``time.perf_counter``); the table
-gives ns per pose and the ratios, then the CPU model (``lscpu``). Run from the
+gives ns per pose and the ratios, then the CPU model (``lscpu``) and the
+load average (other work on the machine slows every column). Run from the
 repository root::
 
     python bench/bench_posing.py
@@ -19,6 +20,7 @@ repository root::
 
 from __future__ import annotations
 
+import os
 import subprocess
 import time
 from collections.abc import Callable
@@ -73,7 +75,9 @@ def main() -> None:
     print(f"{'poses':>8} {'inverse_posed':>14} {'inverse':>10} {'numpy+inverse':>14} "
           f"{'posed/inverse':>14} {'(numpy+inv)/posed':>18}   ns per pose")
     for size in SIZES:
-        p, w, b = poses[:size], world[:size], body[:size]
+        # one pose as a control cycle has it: (6,) and (n_legs, 3)
+        p, w, b = (poses[0], world[0], body[0]) if size == 1 else (
+            poses[:size], world[:size], body[:size])
         np.testing.assert_array_equal(pk.inverse_posed(robot, p, w)[1],
                                       pk.inverse(robot, world_to_body(p, w))[1])
         posed = best_ns_per_pose(lambda p=p, w=w: pk.inverse_posed(robot, p, w), size)
@@ -81,7 +85,7 @@ def main() -> None:
         numpy = best_ns_per_pose(lambda p=p, w=w: pk.inverse(robot, world_to_body(p, w)), size)
         print(f"{size:>8} {posed:>14.1f} {plain:>10.1f} {numpy:>14.1f} {posed / plain:>14.2f} "
               f"{numpy / posed:>18.2f}")
-    print(f"CPU: {cpu_model()}")
+    print(f"CPU: {cpu_model()}; load average {os.getloadavg()[0]:.1f} (1 min)")
 
 
 if __name__ == "__main__":

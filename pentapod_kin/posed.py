@@ -136,7 +136,8 @@ def inverse_posed(
     ((5, 3), True)
     """
     if (out is None and type(robot) is Robot and type(body_pose) is np.ndarray
-            and type(feet_world) is np.ndarray and body_pose.dtype is _FLOAT64
+            and type(feet_world) is np.ndarray and body_pose.ndim == 1
+            and feet_world.ndim == 2 and body_pose.dtype is _FLOAT64
             and feet_world.dtype is _FLOAT64):
         # one control cycle: the kernel checks the shapes (False: not one pose)
         angles = np.empty((robot.n_legs, 3))
@@ -144,7 +145,7 @@ def inverse_posed(
         try:
             if inverse_posed_one_kernel(feet_world, body_pose, robot._params, angles, ok):
                 return angles, ok
-        except TypeError:  # not C-contiguous: the checked path
+        except TypeError:  # not C-contiguous (a slow refusal, rare): the checked path
             pass
     poses, feet, batch, dtype = _batches(robot, body_pose, feet_world, "feet_world")
     n = robot.n_legs
