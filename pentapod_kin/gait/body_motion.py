@@ -27,6 +27,9 @@ from .swing import solve_within
 
 __all__: list[str] = []
 
+#: Samples of a posed swing foot's straight way to its target, checked per trial.
+_WAY_SAMPLES = 8
+
 
 @njit(**JIT)
 def _held_stays(p, leg, r, new_pose, feet, held_world, prev, max_step, angles):
@@ -44,12 +47,18 @@ def _held_stays(p, leg, r, new_pose, feet, held_world, prev, max_step, angles):
 
 
 @njit(**JIT)
-def _swing_stays(p, leg, swing_body, target_body, prev, max_step, angles):
-    """Whether a swing foot (body frame) is within a tick's servo travel and its target in reach."""
-    if not solve_foot(target_body[leg, 0], target_body[leg, 1], target_body[leg, 2], p, leg)[3]:
-        return False
-    return solve_within(p, leg, swing_body[leg, 0], swing_body[leg, 1], swing_body[leg, 2], prev,
-                        max_step, angles)
+def _swing_way(p, leg, swing_body, target_body):
+    """Whether a swing foot's straight way to its target (the swing kernel's fallback) is in reach.
+
+    Sampled every :data:`_WAY_SAMPLES` th of the way, the target included.
+    """
+    x, y, z = swing_body[leg, 0], swing_body[leg, 1], swing_body[leg, 2]
+    dx, dy, dz = target_body[leg, 0] - x, target_body[leg, 1] - y, target_body[leg, 2] - z
+    for i in range(1, _WAY_SAMPLES + 1):
+        g = i / _WAY_SAMPLES
+        if not solve_foot(x + g * dx, y + g * dy, z + g * dz, p, leg)[3]:
+            return False
+    return True
 
 
 @njit(**JIT)
@@ -63,7 +72,7 @@ def com(p, pose, r, tx, ty, tz):
 
 @njit(**JIT)
 def feasible(p, pose, twist, settle, offset, step, scale, dt, feet, stance, prev, max_step,
-             floor, lift, target_body, swing_body, due, due_floor, landed, margins, liftable,
+             floor, lift, target_body, swing_body, due, due_floor, landed, margins, kept,
              held, held_world, active, new_pose, angles):
     """Whether ``scale`` of the twist (and the settle and step) keeps every limit.
 
@@ -83,9 +92,11 @@ def feasible(p, pose, twist, settle, offset, step, scale, dt, feet, stance, prev
         if not stance[leg]:
             # a swing foot is carried by the body: its joints do not move
             # (posed, the legs move under it: it must stay within a tick's
-            # servo travel, and its target in reach)
-            if posed and active[leg] and not _swing_stays(p, leg, swing_body, target_body,
-                                                          prev, max_step, angles):
+            # servo travel, and keep its way on if it had one)
+            if posed and active[leg] and not (
+                    solve_within(p, leg, swing_body[leg, 0], swing_body[leg, 1],
+                                 swing_body[leg, 2], prev, max_step, angles)
+                    and (not kept[leg] or _swing_way(p, leg, swing_body, target_body))):
                 return False
             angles[leg, 0] = prev[leg, 0]
             angles[leg, 1] = prev[leg, 1]
@@ -99,7 +110,7 @@ def feasible(p, pose, twist, settle, offset, step, scale, dt, feet, stance, prev
             return False
         # a stance foot must stay liftable: reachable at swing height above
         # itself (one that already is not, put down on uneven ground, is let be)
-        if liftable[leg]:
+        if kept[leg]:
             bx, by, bz = to_body(r, new_pose, feet[leg, 0], feet[leg, 1], feet[leg, 2] + lift)
             if not solve_foot(bx, by, bz, p, leg)[3]:
                 return False
@@ -135,18 +146,24 @@ def body_kernel(p, pose, twist, settle, offset, step, dt, feet, stance, prev, ma
     able to reach that point ``held_world`` and to stay where it is in the
     world within ``max_step``. A limit already broken may not get worse.
     Swing feet are carried by the body (posed, each swing foot ``swing_body``
-    must stay within ``max_step`` of its angles and its target in reach).
+    must stay within ``max_step`` of its angles and, if its straight way to
+    its target is in reach, keep it so).
     Writes the pose reached and the joint angles there. Scale 0 (standing)
     always works when the previous tick was feasible.
     """
     n = feet.shape[0]
     landed = np.empty((n, 3))
     margins = np.empty(n)
-    liftable = np.empty(n, dtype=np.bool_)
+    # the limits a leg keeps if it keeps them now: a stance foot liftable, a
+    # posed swing foot with a way on to its target
+    kept = np.empty(n, dtype=np.bool_)
+    posed = p.shape[1] > N_PARAMS
     r = rotation_rows(pose[3], pose[4], pose[5])
     for leg in range(n):
         bx, by, bz = to_body(r, pose, feet[leg, 0], feet[leg, 1], feet[leg, 2] + lift)
-        liftable[leg] = stance[leg] and solve_foot(bx, by, bz, p, leg)[3]
+        kept[leg] = stance[leg] and solve_foot(bx, by, bz, p, leg)[3]
+        if posed and not stance[leg] and active[leg]:
+            kept[leg] = _swing_way(p, leg, swing_body, target_body)
         if held[leg]:
             bx, by, bz = to_body(r, pose, held_world[leg, 0], held_world[leg, 1],
                                  held_world[leg, 2])
@@ -163,7 +180,7 @@ def body_kernel(p, pose, twist, settle, offset, step, dt, feet, stance, prev, ma
     def fits(scale, floor):
         return feasible(p, pose, twist, settle, offset, step, scale, dt, feet, stance, prev,
                         max_step, floor, lift, target_body, swing_body, due, due_floor, landed,
-                        margins, liftable, held, held_world, active, new_pose, angles)
+                        margins, kept, held, held_world, active, new_pose, angles)
 
     if (settle[0] != 0.0 or settle[1] != 0.0 or settle[2] != 0.0
             or np.any(step != 0.0)):
