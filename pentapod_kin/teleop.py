@@ -3,7 +3,8 @@
 :class:`TeleopServer` (the ``pentapod-kin teleop`` command, in
 :mod:`pentapod_kin.cli.teleop`) serves a single page (``teleop_static/``: plain
 JavaScript, no build step) with a touch joystick for translation, a rotation
-bar, stand/sit/stop buttons and a live top-down view of the robot. While it is
+bar, stand/sit/stop buttons, height and tilt sliders (pose frames,
+:mod:`pentapod_kin.remote.pose_frame`) and a live top-down view of the robot. While it is
 touched the page sends command frames (:func:`pentapod_kin.remote.encode`, one
 frame per binary WebSocket message) at 20 Hz; the server decodes them, runs a
 :class:`~pentapod_kin.remote.Controller` around the gait planner every ``dt``
