@@ -442,7 +442,9 @@ command_timeout, touchdown_speed : optional
         )
         w.pose, self._next_pose = self._next_pose, w.pose
         if posing.achieve():
+            # the posed legs reach elsewhere: neutral points and young swings follow
             posing.neutral(p, w.neutral)
+            self._footholds.replan(w, self._stepping.chord_rule)
         w.velocity = w.scale * twist
         if not w.all_down():
             hold_in_world(w, self._ground, rise)
