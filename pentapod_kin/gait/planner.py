@@ -12,9 +12,8 @@ Per tick (:meth:`Planner.step`), data flows one way:
 5. on uneven ground the body's height and attitude settle towards the plane
    of the feet (:mod:`~pentapod_kin.gait.ground`);
 6. the body kernel (:mod:`~pentapod_kin.gait.body_motion`) moves the body as
-   far along that twist as every limit allows;
-   (and the body's pose offset towards the one asked,
-   :mod:`~pentapod_kin.gait.posing`);
+   far along that twist (and its pose offset towards the one asked,
+   :mod:`~pentapod_kin.gait.posing`) as every limit allows;
 7. the swing kernel (:mod:`~pentapod_kin.gait.swing`) advances every foot in
    the air as far as its servos allow;
 8. the stability margin is taken (:mod:`~pentapod_kin.gait.stability`).

@@ -14,7 +14,9 @@ Each tick the offset moves towards the one asked by at most ``pose_speed``
 and ``pose_rate`` (:class:`~pentapod_kin.gait.GaitParams`); the body kernel
 scales that change down (with the ground settle) until every limit holds:
 joint limits, servo speed, the stability margin, every stance foot liftable.
-An offset the workspace does not allow is so clipped where it ends.
+An offset the workspace does not allow is so clipped where it ends. As the
+offset changes, each leg's neutral point moves (:meth:`Posing.neutral`) and
+the young swings re-plan their footholds.
 """
 
 from __future__ import annotations
