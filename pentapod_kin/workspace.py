@@ -18,7 +18,7 @@ import math
 
 import numpy as np
 from numba import njit
-from numpy.typing import ArrayLike
+from numpy.typing import ArrayLike, NDArray
 
 from ._arrays import as_leg_batch, check_robot
 from ._core._boundary import boundary_distance_kernel, solve_foot
@@ -96,6 +96,10 @@ def boundary_distance(robot: Robot, feet: ArrayLike, directions: ArrayLike) -> n
     return out
 
 
+# Array types of the kernels' arguments.
+_F = NDArray[np.float64]
+_B = NDArray[np.bool_]
+
 #: March step of :func:`pose_limits` along a unit direction of pose space
 #: (metres and radians together) before bisection.
 POSE_SCAN_STEP = 0.002
@@ -106,7 +110,8 @@ _FULL_TURN = 2.0 * math.pi
 
 
 @njit(**JIT)
-def _pose_fits(p, pose, u, t, feet, stance, min_margin, trial):
+def _pose_fits(p: _F, pose: _F, u: _F, t: float, feet: _F, stance: _B, min_margin: float,
+               trial: _F) -> bool:
     """Whether the body at ``pose + t u`` reaches every planted foot with margin."""
     for j in range(6):
         trial[j] = pose[j] + t * u[j]
@@ -119,7 +124,8 @@ def _pose_fits(p, pose, u, t, feet, stance, min_margin, trial):
 
 
 @njit(**JIT)
-def _pose_limit(p, pose, feet, direction, min_margin, step, tol, u, stance, trial):
+def _pose_limit(p: _F, pose: _F, feet: _F, direction: _F, min_margin: float, step: float,
+                tol: float, u: _F, stance: _B, trial: _F) -> float:
     norm = 0.0
     for j in range(6):
         norm += direction[j] * direction[j]
@@ -159,7 +165,8 @@ def _pose_limit(p, pose, feet, direction, min_margin, step, tol, u, stance, tria
 
 
 @njit(**JIT)
-def pose_limits_kernel(p, poses, feet, directions, min_margin, step, tol, out):
+def pose_limits_kernel(p: _F, poses: _F, feet: _F, directions: _F, min_margin: float,
+                       step: float, tol: float, out: _F) -> None:
     """Limits ``(M,)`` for poses ``(M, 6)``, planted feet ``(M, n, 3)``, directions ``(M, 6)``."""
     u = np.empty(6)
     trial = np.empty(6)

@@ -16,6 +16,7 @@ import math
 
 import numpy as np
 from numba import njit
+from numpy.typing import NDArray
 
 from .._core._boundary import solve_foot
 from .._core._config import JIT
@@ -27,12 +28,19 @@ from .swing import solve_within
 
 __all__: list[str] = []
 
+# Array types of the kernels' arguments (Numba compiles them for these dtypes).
+_F = NDArray[np.float64]
+_B = NDArray[np.bool_]
+#: ``rotation_rows``: the nine entries of a rotation matrix, row by row.
+_Rows = tuple[float, float, float, float, float, float, float, float, float]
+
 #: Samples of a posed swing foot's straight way to its target, checked per trial.
 _WAY_SAMPLES = 8
 
 
 @njit(**JIT)
-def _held_stays(p, leg, r, new_pose, feet, held_world, prev, max_step, angles):
+def _held_stays(p: _F, leg: int, r: _Rows, new_pose: _F, feet: _F, held_world: _F, prev: _F,
+                max_step: float, angles: _F) -> bool:
     """Whether a held swing foot can reach its held point and stay where it is in the world."""
     bx, by, bz = to_body(r, new_pose, held_world[leg, 0], held_world[leg, 1],
                          held_world[leg, 2])
@@ -47,7 +55,7 @@ def _held_stays(p, leg, r, new_pose, feet, held_world, prev, max_step, angles):
 
 
 @njit(**JIT)
-def _swing_way(p, leg, swing_body, target_body):
+def _swing_way(p: _F, leg: int, swing_body: _F, target_body: _F) -> bool:
     """Whether a swing foot's straight way to its target (the swing kernel's fallback) is in reach.
 
     Sampled every :data:`_WAY_SAMPLES` th of the way, the target included.
@@ -62,7 +70,7 @@ def _swing_way(p, leg, swing_body, target_body):
 
 
 @njit(**JIT)
-def com(p, pose, r, tx, ty, tz):
+def com(p: _F, pose: _F, r: _Rows, tx: float, ty: float, tz: float) -> tuple[float, float]:
     """World ``x, y`` of the centre of mass: the body origin, posed by ``t`` if ``p`` is posed."""
     if p.shape[1] > N_PARAMS:
         return (pose[0] + r[0] * tx + r[1] * ty + r[2] * tz,
@@ -71,9 +79,11 @@ def com(p, pose, r, tx, ty, tz):
 
 
 @njit(**JIT)
-def feasible(p, pose, twist, settle, offset, step, scale, dt, feet, stance, prev, max_step,
-             floor, lift, target_body, swing_body, due, due_floor, landed, margins, kept,
-             held, held_world, active, new_pose, angles):
+def feasible(p: _F, pose: _F, twist: _F, settle: _F, offset: _F, step: _F, scale: float,
+             dt: float, feet: _F, stance: _B, prev: _F, max_step: float, floor: float,
+             lift: float, target_body: _F, swing_body: _F, due: _B, due_floor: _F,
+             landed: _F, margins: _F, kept: _B, held: _B, held_world: _F, active: _B,
+             new_pose: _F, angles: _F) -> bool:
     """Whether ``scale`` of the twist (and the settle and step) keeps every limit.
 
     Writes the pose, and with posed parameters ``p`` the offset ``offset + step``
@@ -125,9 +135,11 @@ def feasible(p, pose, twist, settle, offset, step, scale, dt, feet, stance, prev
 
 
 @njit(**JIT)
-def body_kernel(p, pose, twist, settle, offset, step, dt, feet, stance, prev, max_step,
-                min_margin, lift_margin, lift, target_body, swing_body, due, held, held_world,
-                active, bisections, new_pose, angles):
+def body_kernel(p: _F, pose: _F, twist: _F, settle: _F, offset: _F, step: _F, dt: float,
+                feet: _F, stance: _B, prev: _F, max_step: float, min_margin: float,
+                lift_margin: float, lift: float, target_body: _F, swing_body: _F, due: _B,
+                held: _B, held_world: _F, active: _B, bisections: int, new_pose: _F,
+                angles: _F) -> float:
     """Largest scale in [0, 1] of ``twist`` this tick that keeps every limit.
 
     ``settle`` is the change of body height, roll and pitch asked this tick
@@ -177,7 +189,7 @@ def body_kernel(p, pose, twist, settle, offset, step, dt, feet, stance, prev, ma
     for leg in range(n):
         due_floor[leg] = min(due_floor[leg], lift_margin)
 
-    def fits(scale, floor):
+    def fits(scale: float, floor: float) -> bool:
         return feasible(p, pose, twist, settle, offset, step, scale, dt, feet, stance, prev,
                         max_step, floor, lift, target_body, swing_body, due, due_floor, landed,
                         margins, kept, held, held_world, active, new_pose, angles)

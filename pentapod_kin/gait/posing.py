@@ -26,6 +26,7 @@ from typing import Any
 
 import numpy as np
 from numba import njit
+from numpy.typing import NDArray
 
 from .._core._config import JIT
 from .._core._frames import rotation_rows
@@ -81,7 +82,8 @@ def compose(gait: np.ndarray, offset: np.ndarray) -> np.ndarray:
 
 
 @njit(**JIT)
-def set_offset(p, offset, step):
+def set_offset(p: NDArray[np.float64], offset: NDArray[np.float64],
+               step: NDArray[np.float64]) -> None:
     """Write the offset ``offset + step`` into the posed columns of ``p`` (every leg)."""
     r = rotation_rows(offset[3] + step[3], offset[4] + step[4], offset[5] + step[5])
     for leg in range(p.shape[0]):

@@ -92,7 +92,7 @@ class Trajectory:
     margin: np.ndarray
     velocity: np.ndarray
     phase: np.ndarray
-    pose_offset: np.ndarray | None = None
+    pose_offset: np.ndarray = None  # type: ignore[assignment]  # None: zeros, by __post_init__
 
     def __post_init__(self) -> None:
         if self.pose_offset is None:

@@ -182,27 +182,32 @@ class PoseDecoder:
             The pose, or None if the message is not one valid, newer frame (counted).
         """
         now = self.clock() if now is None else now
-        size = len(message)
-        if size < POSE_FRAME_SIZE:
-            return self._count("truncated")
-        if size > POSE_FRAME_SIZE:
-            return self._count("oversized")
-        if message[:2] != POSE_SYNC or message[2] != _LEN:
-            return self._count("malformed")
-        (crc,) = _CRC.unpack_from(message, _HEADER + _LEN)
-        if crc16_ccitt_false(bytes(message[2:_HEADER + _LEN])) != crc:
-            return self._count("bad_crc")
-        seq, *values = _PAYLOAD.unpack_from(message, _HEADER)
-        problem = _offset_problem(values)
-        if problem is None and not (self._new_session or self.last is None
-                                    or now - self.last.received > self.session_timeout):
-            problem = _seq_problem(seq, self.last.seq)
+        problem = self._problem(message, now)
         if problem is not None:
-            return self._count(problem)
+            setattr(self.counts, problem, getattr(self.counts, problem) + 1)
+            return None
+        seq, *values = _PAYLOAD.unpack_from(message, _HEADER)
         self._new_session = False
-        self.last = PoseCommand(seq, tuple(values), now)  # type: ignore[arg-type]  # six floats
+        self.last = PoseCommand(seq, (values[0], values[1], values[2], values[3], values[4],
+                                      values[5]), now)
         self.counts.accepted += 1
         return self.last
 
-    def _count(self, kind: str) -> None:
-        setattr(self.counts, kind, getattr(self.counts, kind) + 1)
+    def _problem(self, message: bytes, now: float) -> str | None:
+        """Why ``message`` is not one valid, newer pose frame (a count's name), or None."""
+        size = len(message)
+        if size < POSE_FRAME_SIZE:
+            return "truncated"
+        if size > POSE_FRAME_SIZE:
+            return "oversized"
+        if message[:2] != POSE_SYNC or message[2] != _LEN:
+            return "malformed"
+        (crc,) = _CRC.unpack_from(message, _HEADER + _LEN)
+        if crc16_ccitt_false(bytes(message[2:_HEADER + _LEN])) != crc:
+            return "bad_crc"
+        seq, *values = _PAYLOAD.unpack_from(message, _HEADER)
+        problem = _offset_problem(values)
+        if problem is None and self.last is not None and not (
+                self._new_session or now - self.last.received > self.session_timeout):
+            problem = _seq_problem(seq, self.last.seq)
+        return problem
