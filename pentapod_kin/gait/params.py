@@ -296,6 +296,7 @@ if TYPE_CHECKING:
         gap_room: float
         escape_reach: float
         escape_step: float
+        pose_speed: float
 else:
     ResolvedGaitParams = GaitParams
 

@@ -34,7 +34,7 @@ from .._core._params import N_POSED_PARAMS, PARAM_POSE
 from ..frames import pose_rotation
 from ..robot import Robot
 from .footholds import liftable
-from .params import GaitParams
+from .params import ResolvedGaitParams
 
 __all__ = ["Posing", "as_offset", "compose", "set_offset"]
 
@@ -100,7 +100,7 @@ class Posing:
     ----------
     robot : Robot
     params : GaitParams
-        Resolved for the robot.
+        Resolved for the robot (:meth:`GaitParams.for_robot`).
     dt : float
         Control period, seconds.
     disabled_legs : tuple of int
@@ -119,11 +119,11 @@ class Posing:
         until an offset is asked, then a posed copy carrying ``offset``.
     """
 
-    def __init__(self, robot: Robot, params: GaitParams, dt: float,
+    def __init__(self, robot: Robot, params: ResolvedGaitParams, dt: float,
                  disabled_legs: tuple[int, ...]) -> None:
         self._robot = robot
         self._disabled = disabled_legs
-        speed = float(params.pose_speed)  # type: ignore[arg-type]  # resolved: never None
+        speed = params.pose_speed
         self._limit = np.array([speed] * 3 + [params.pose_rate] * 3) * dt
         self.target: np.ndarray | None = None
         self.offset = np.zeros(6)
@@ -165,7 +165,7 @@ class Posing:
         self.step[:] = 0.0
         return True
 
-    def neutral(self, params: GaitParams, out: np.ndarray) -> None:
+    def neutral(self, params: ResolvedGaitParams, out: np.ndarray) -> None:
         """Neutral feet (body frame, ``(n_legs, 3)``) for the posed legs, into ``out``.
 
         Each leg's neutral point at the standing height moves along its
@@ -176,7 +176,7 @@ class Posing:
         point.
         """
         robot = self._robot
-        span = np.arange(-params.support_reach, params.support_reach + 1e-9,  # type: ignore[operator]
+        span = np.arange(-params.support_reach, params.support_reach + 1e-9,
                          params.lookahead_step)
         for leg in range(robot.n_legs):
             base = robot.neutral_feet[leg]
