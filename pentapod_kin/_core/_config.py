@@ -21,10 +21,19 @@ PARALLEL_JIT = {**JIT, "parallel": True}
 #: boundary and reachable. Beyond it the foot is out of reach.
 ACOS_CLAMP = 1e-12
 
-#: Poses de-interleaved into per-leg scratch at a time: the scratch (7 rows of
-#: float64) and the block's input and output stay in L1/L2.
-BLOCK = 128
+#: Feet per vector lane group: the batch kernels run over the flat
+#: ``(M * n_legs)`` feet in groups of ``LANES * n_legs`` (``LANES`` poses), so
+#: each vector lane meets the same leg in every group and reads that leg's
+#: constants from a ``LANES * n_legs`` table by unit-stride loads. 8 doubles
+#: fill a 512-bit vector and two 256-bit ones.
+LANES = 8
 
-#: Parallel kernels split their blocks into this many contiguous chunks (each
-#: with its own scratch), shared out among Numba's threads.
+#: Vector width the batch kernels ask LLVM for, bits (``prefer-vector-width``).
+#: LLVM's default on AVX-512 CPUs is 256; the inverse loop is long enough that
+#: twice the lanes per instruction pay. On CPUs without AVX-512 LLVM takes
+#: the widest it has.
+VECTOR_BITS = 512
+
+#: Parallel kernels split their lane groups into this many contiguous chunks,
+#: shared out among Numba's threads.
 PARALLEL_CHUNKS = 64

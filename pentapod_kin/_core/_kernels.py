@@ -1,109 +1,127 @@
 """Batch kernels: one per job, each over ``(M, n_legs, 3)`` batches.
 
-The batch kernels work on blocks of :data:`BLOCK` poses: for each leg they copy
-the block's interleaved ``(M, n_legs, 3)`` values into contiguous per-leg
-scratch rows, run the branch-free leg equations over those rows with the leg's
-constants as scalars (this loop is the one that becomes packed SIMD code), and
-copy the results back. Each comes as a serial kernel (one control cycle, small
-batches) and a ``*_parallel`` kernel that splits the blocks over Numba's
-threads; both run the same block code, so they give bit-identical results.
+The batch kernels see a batch as its flat ``(M * n_legs)`` feet (or angle
+triples) and run the branch-free leg equations over them in groups of
+:data:`LANES` poses: the loop over a group is the one that becomes packed SIMD
+code, its loads and stores are unit-stride runs of interleaved triples (split
+by permutes, no gathers), and each foot's leg constants come from a table of
+the packed parameters repeated :data:`LANES` times (:func:`_lane_params`), read
+at the foot's place in its group, so every lane reads its own leg's constants
+by unit-stride loads. A C-contiguous batch is read in place; a strided one is
+copied a group at a time into a small scratch first. Each kernel comes as a
+serial kernel (one control cycle, small batches) and a ``*_parallel`` kernel
+that splits the groups over Numba's threads; both run the same group code, so
+they give bit-identical results.
 """
 
 import math
 
 import numpy as np
 from numba import njit, prange, types
+from numba.extending import overload
 
-from ._config import BLOCK, JIT, PARALLEL_CHUNKS, PARALLEL_JIT
+from ._config import JIT, LANES, PARALLEL_CHUNKS, PARALLEL_JIT
 from ._leg import ik_constants, leg_plane, leg_to_body, solve_leg
-from ._vmath import SINCOS_MAX_ARG, sincos
-
-#: Scratch rows of a block: three inputs, three outputs of one leg.
-_SCRATCH_ROWS = 6
+from ._vmath import SINCOS_MAX_ARG, prefer_vector_width, sincos
 
 
 @njit(inline="always", **JIT)
-def _scratch(n_poses):
-    """Scratch for blocks of up to ``n_poses`` poses (never larger than needed)."""
-    width = min(BLOCK, n_poses)
-    return np.empty((_SCRATCH_ROWS, width)), np.empty(width, dtype=np.bool_)
+def _lane_params(p):
+    """Transpose the parameters, repeating each leg's column :data:`LANES` times.
+
+    ``_lane_params(p).T[j]`` is the row of leg ``j % n_legs`` for ``j`` up to
+    ``LANES * n_legs``, so the leg functions of :mod:`._leg` take it as ``p``
+    with the foot's place in its group as ``leg``.
+    """
+    n = p.shape[0]
+    table = np.empty((p.shape[1], LANES * n))
+    for col in range(p.shape[1]):
+        for j in range(LANES * n):
+            table[col, j] = p[j % n, col]
+    return table
+
+
+def _group(a, k0, count, scratch):
+    """``a[k0:k0 + count]`` flattened: a view of a C-contiguous ``a``, else a copy.
+
+    The copy goes into ``scratch`` (at least ``count * n_legs * 3`` long).
+    """
+    return np.ascontiguousarray(a[k0:k0 + count]).reshape(-1)
+
+
+@overload(_group, jit_options={"inline": "always"})
+def _group_jit(a, k0, count, scratch):
+    if a.layout == "C":
+        return lambda a, k0, count, scratch: a[k0:k0 + count].reshape(count * a.shape[1] * 3)
+
+    def copy(a, k0, count, scratch):
+        n = a.shape[1]
+        for i in range(count):
+            for leg in range(n):
+                for c in range(3):
+                    scratch[(i * n + leg) * 3 + c] = a[k0 + i, leg, c]
+        return scratch[: count * n * 3]
+
+    return copy
 
 
 @njit(inline="always", **JIT)
-def _n_blocks(n_poses):
-    return (n_poses + BLOCK - 1) // BLOCK
+def _n_groups(n_poses):
+    return (n_poses + LANES - 1) // LANES
 
 
 @njit(inline="always", **JIT)
-def _chunk(chunk, n_chunks, n_blocks):
-    """Blocks ``[first, last)`` of chunk ``chunk`` out of ``n_chunks``."""
-    return chunk * n_blocks // n_chunks, (chunk + 1) * n_blocks // n_chunks
+def _chunk(chunk, n_chunks, n_groups):
+    """Return groups ``[first, last)`` of chunk ``chunk`` out of ``n_chunks``."""
+    return chunk * n_groups // n_chunks, (chunk + 1) * n_groups // n_chunks
 
 
 @njit(inline="always", **JIT)
-def _load_leg(src, leg, k0, count, rows):
-    """Copy ``src[k0:k0 + count, leg, :]`` into ``rows[0:3, :count]``."""
-    for i in range(count):
-        rows[0, i] = src[k0 + i, leg, 0]
-        rows[1, i] = src[k0 + i, leg, 1]
-        rows[2, i] = src[k0 + i, leg, 2]
+def _solve_group(src, lane_p, dst, ok, m):
+    """Inverse solve of the ``m`` feet of ``src`` into ``dst`` and ``ok`` (flat)."""
+    for j in range(m):
+        theta, phi, alpha, good = solve_leg(
+            src[3 * j], src[3 * j + 1], src[3 * j + 2], ik_constants(lane_p, j)
+        )
+        dst[3 * j] = theta if good else math.nan
+        dst[3 * j + 1] = phi if good else math.nan
+        dst[3 * j + 2] = alpha if good else math.nan
+        ok[j] = good
 
 
 @njit(inline="always", **JIT)
-def _store_leg(rows, dst, leg, k0, count):
-    """Copy ``rows[3:6, :count]`` into ``dst[k0:k0 + count, leg, :]``."""
-    for i in range(count):
-        dst[k0 + i, leg, 0] = rows[3, i]
-        dst[k0 + i, leg, 1] = rows[4, i]
-        dst[k0 + i, leg, 2] = rows[5, i]
+def _check_group(src, lane_p, ok, m):
+    """Write the ``ok`` of :func:`_solve_group` alone."""
+    for j in range(m):
+        ok[j] = solve_leg(src[3 * j], src[3 * j + 1], src[3 * j + 2], ik_constants(lane_p, j))[3]
 
 
 @njit(inline="always", **JIT)
-def _store_leg_mask(rows, good, dst, ok, leg, k0, count):
-    """:func:`_store_leg` and ``ok[k0:k0 + count, leg] = good[:count]`` in one pass."""
-    for i in range(count):
-        dst[k0 + i, leg, 0] = rows[3, i]
-        dst[k0 + i, leg, 1] = rows[4, i]
-        dst[k0 + i, leg, 2] = rows[5, i]
-        ok[k0 + i, leg] = good[i]
+def _inverse_groups(feet, p, angles, ok, first, last):
+    prefer_vector_width()
+    lane_p = _lane_params(p).T
+    n = feet.shape[1]
+    scratch = np.empty(LANES * n * 3)
+    dst = angles.reshape(angles.size)
+    good = ok.reshape(ok.size)
+    for group in range(first, last):
+        k0 = group * LANES
+        count = min(LANES, feet.shape[0] - k0)
+        f0 = k0 * n
+        _solve_group(_group(feet, k0, count, scratch), lane_p, dst[3 * f0:], good[f0:], count * n)
 
 
 @njit(inline="always", **JIT)
-def _solve_rows(rows, good, count, k):
-    """Inverse solve of the feet in ``rows[0:3]`` into ``rows[3:6]`` and ``good``."""
-    xs, ys, zs = rows[0], rows[1], rows[2]
-    thetas, phis, alphas = rows[3], rows[4], rows[5]
-    for i in range(count):
-        theta, phi, alpha, ok = solve_leg(xs[i], ys[i], zs[i], k)
-        thetas[i] = theta if ok else math.nan
-        phis[i] = phi if ok else math.nan
-        alphas[i] = alpha if ok else math.nan
-        good[i] = ok
-
-
-@njit(inline="always", **JIT)
-def _inverse_blocks(feet, p, angles, ok, first, last):
-    rows, good = _scratch(feet.shape[0])
-    for block in range(first, last):
-        k0 = block * BLOCK
-        count = min(BLOCK, feet.shape[0] - k0)
-        for leg in range(feet.shape[1]):
-            _load_leg(feet, leg, k0, count, rows)
-            _solve_rows(rows, good, count, ik_constants(p, leg))
-            _store_leg_mask(rows, good, angles, ok, leg, k0, count)
-
-
-@njit(inline="always", **JIT)
-def _workspace_blocks(feet, p, ok, first, last):
-    rows, good = _scratch(feet.shape[0])
-    for block in range(first, last):
-        k0 = block * BLOCK
-        count = min(BLOCK, feet.shape[0] - k0)
-        for leg in range(feet.shape[1]):
-            _load_leg(feet, leg, k0, count, rows)
-            _solve_rows(rows, good, count, ik_constants(p, leg))
-            for i in range(count):
-                ok[k0 + i, leg] = good[i]
+def _workspace_groups(feet, p, ok, first, last):
+    prefer_vector_width()
+    lane_p = _lane_params(p).T
+    n = feet.shape[1]
+    scratch = np.empty(LANES * n * 3)
+    good = ok.reshape(ok.size)
+    for group in range(first, last):
+        k0 = group * LANES
+        count = min(LANES, feet.shape[0] - k0)
+        _check_group(_group(feet, k0, count, scratch), lane_p, good[k0 * n:], count * n)
 
 
 @njit(inline="always", **JIT)
@@ -116,51 +134,64 @@ def _foot_libm(theta, phi, alpha, p, leg):
 
 
 @njit(inline="always", **JIT)
-def _forward_blocks(angles, p, feet, first, last):
-    rows, _ = _scratch(angles.shape[0])
-    thetas, phis, alphas = rows[0], rows[1], rows[2]
-    xs, ys, zs = rows[3], rows[4], rows[5]
-    for block in range(first, last):
-        k0 = block * BLOCK
-        count = min(BLOCK, angles.shape[0] - k0)
-        for leg in range(angles.shape[1]):
-            _load_leg(angles, leg, k0, count, rows)
-            huge = 0
-            for i in range(count):
-                theta, phi = float(thetas[i]), float(phis[i])
-                tibia = float(alphas[i]) - phi
-                sin_theta, cos_theta = sincos(theta)
-                sin_phi, cos_phi = sincos(phi)
-                sin_tibia, cos_tibia = sincos(tibia)
-                _, _, _, foot_r, foot_z = leg_plane(
-                    sin_phi, cos_phi, sin_tibia, cos_tibia, p, leg
-                )
-                xs[i], ys[i], zs[i] = leg_to_body(sin_theta, cos_theta, foot_r, foot_z, p, leg)
-                huge += (abs(theta) > SINCOS_MAX_ARG) | (abs(phi) > SINCOS_MAX_ARG) | (
-                    abs(tibia) > SINCOS_MAX_ARG
-                )
-            if huge:  # angles beyond the vector range reduction: libm, rare
-                for i in range(count):
-                    theta, phi, alpha = thetas[i], phis[i], alphas[i]
-                    if max(abs(theta), abs(phi), abs(alpha - phi)) > SINCOS_MAX_ARG:
-                        xs[i], ys[i], zs[i] = _foot_libm(theta, phi, alpha, p, leg)
-            _store_leg(rows, feet, leg, k0, count)
+def _forward_group(src, lane_p, dst, m):
+    """Write the feet of the ``m`` angle triples of ``src`` into ``dst`` (flat).
+
+    Returns the count of angles beyond :data:`SINCOS_MAX_ARG`, whose feet are
+    left wrong.
+    """
+    huge = 0
+    for j in range(m):
+        theta, phi = float(src[3 * j]), float(src[3 * j + 1])
+        tibia = float(src[3 * j + 2]) - phi
+        sin_theta, cos_theta = sincos(theta)
+        sin_phi, cos_phi = sincos(phi)
+        sin_tibia, cos_tibia = sincos(tibia)
+        _, _, _, foot_r, foot_z = leg_plane(sin_phi, cos_phi, sin_tibia, cos_tibia, lane_p, j)
+        dst[3 * j], dst[3 * j + 1], dst[3 * j + 2] = leg_to_body(
+            sin_theta, cos_theta, foot_r, foot_z, lane_p, j
+        )
+        huge += (abs(theta) > SINCOS_MAX_ARG) | (abs(phi) > SINCOS_MAX_ARG) | (
+            abs(tibia) > SINCOS_MAX_ARG
+        )
+    return huge
+
+
+@njit(inline="always", **JIT)
+def _forward_groups(angles, p, feet, first, last):
+    prefer_vector_width()
+    lane_p = _lane_params(p).T
+    n = angles.shape[1]
+    scratch = np.empty(LANES * n * 3)
+    dst = feet.reshape(feet.size)
+    for group in range(first, last):
+        k0 = group * LANES
+        count = min(LANES, angles.shape[0] - k0)
+        src = _group(angles, k0, count, scratch)
+        out = dst[3 * k0 * n:]
+        if _forward_group(src, lane_p, out, count * n):  # beyond the vector range: libm, rare
+            for j in range(count * n):
+                theta, phi, alpha = src[3 * j], src[3 * j + 1], src[3 * j + 2]
+                if max(abs(theta), abs(phi), abs(alpha - phi)) > SINCOS_MAX_ARG:
+                    out[3 * j], out[3 * j + 1], out[3 * j + 2] = _foot_libm(
+                        theta, phi, alpha, p, j % n
+                    )
 
 
 @njit(**JIT)
 def inverse_kernel(feet, p, angles, ok):
     """Angles ``(M, n, 3)`` and mask ``(M, n)`` for feet ``(M, n, 3)``."""
-    _inverse_blocks(feet, p, angles, ok, 0, _n_blocks(feet.shape[0]))
+    _inverse_groups(feet, p, angles, ok, 0, _n_groups(feet.shape[0]))
 
 
 @njit(**PARALLEL_JIT)
 def inverse_kernel_parallel(feet, p, angles, ok):
     """:func:`inverse_kernel` on all threads."""
-    n_blocks = _n_blocks(feet.shape[0])
-    n_chunks = min(PARALLEL_CHUNKS, n_blocks)
+    n_groups = _n_groups(feet.shape[0])
+    n_chunks = min(PARALLEL_CHUNKS, n_groups)
     for chunk in prange(n_chunks):
-        first, last = _chunk(chunk, n_chunks, n_blocks)
-        _inverse_blocks(feet, p, angles, ok, first, last)
+        first, last = _chunk(chunk, n_chunks, n_groups)
+        _inverse_groups(feet, p, angles, ok, first, last)
 
 
 _POSE = types.Array(types.float64, 2, "C")
@@ -173,7 +204,7 @@ _MASK = types.Array(types.boolean, 1, "C")
     **JIT,
 )
 def inverse_pose_kernel(feet, p, angles, ok):
-    """:func:`inverse_kernel` for one pose ``(n, 3)``: no blocks, no scratch.
+    """:func:`inverse_kernel` for one pose ``(n, 3)``: no groups, no tables.
 
     Compiled only for C-contiguous float64 input, the robot's read-only
     parameters and C-contiguous writeable outputs (anything else is a
@@ -200,33 +231,33 @@ def inverse_pose_kernel(feet, p, angles, ok):
 @njit(**JIT)
 def workspace_kernel(feet, p, ok):
     """Mask ``(M, n)``: the ``ok`` of :func:`inverse_kernel`, without angles."""
-    _workspace_blocks(feet, p, ok, 0, _n_blocks(feet.shape[0]))
+    _workspace_groups(feet, p, ok, 0, _n_groups(feet.shape[0]))
 
 
 @njit(**PARALLEL_JIT)
 def workspace_kernel_parallel(feet, p, ok):
     """:func:`workspace_kernel` on all threads."""
-    n_blocks = _n_blocks(feet.shape[0])
-    n_chunks = min(PARALLEL_CHUNKS, n_blocks)
+    n_groups = _n_groups(feet.shape[0])
+    n_chunks = min(PARALLEL_CHUNKS, n_groups)
     for chunk in prange(n_chunks):
-        first, last = _chunk(chunk, n_chunks, n_blocks)
-        _workspace_blocks(feet, p, ok, first, last)
+        first, last = _chunk(chunk, n_chunks, n_groups)
+        _workspace_groups(feet, p, ok, first, last)
 
 
 @njit(**JIT)
 def forward_kernel(angles, p, feet):
     """Feet ``(M, n, 3)`` in the body frame for angles ``(M, n, 3)``."""
-    _forward_blocks(angles, p, feet, 0, _n_blocks(angles.shape[0]))
+    _forward_groups(angles, p, feet, 0, _n_groups(angles.shape[0]))
 
 
 @njit(**PARALLEL_JIT)
 def forward_kernel_parallel(angles, p, feet):
     """:func:`forward_kernel` on all threads."""
-    n_blocks = _n_blocks(angles.shape[0])
-    n_chunks = min(PARALLEL_CHUNKS, n_blocks)
+    n_groups = _n_groups(angles.shape[0])
+    n_chunks = min(PARALLEL_CHUNKS, n_groups)
     for chunk in prange(n_chunks):
-        first, last = _chunk(chunk, n_chunks, n_blocks)
-        _forward_blocks(angles, p, feet, first, last)
+        first, last = _chunk(chunk, n_chunks, n_groups)
+        _forward_groups(angles, p, feet, first, last)
 
 
 @njit(**JIT)

@@ -14,7 +14,7 @@ from llvmlite import ir
 from numba import njit, types
 from numba.extending import intrinsic, overload
 
-from ._config import JIT
+from ._config import JIT, VECTOR_BITS
 
 #: atan(x) = x - x * P(x**2) on |x| <= 0.4375, fdlibm ``s_atan.c`` (< 1 ulp).
 _AT0 = 3.33333333333329318027e-01
@@ -151,3 +151,27 @@ def sincos(x):
     sin_x = -sin_x if quadrant >= 2.0 else sin_x
     cos_x = -cos_x if quadrant == 1.0 or quadrant == 2.0 else cos_x
     return sin_x, cos_x
+
+
+def prefer_vector_width():
+    """Ask LLVM to vectorise the calling kernel with :data:`VECTOR_BITS`-bit vectors.
+
+    Compiled, it sets the ``prefer-vector-width`` attribute of the LLVM
+    function it is lowered into (the kernel, as the helpers it sits in are
+    inlined); llvmlite knows only a fixed list of attribute names, so the
+    string attribute goes into its set directly. From Python it does nothing.
+    """
+
+
+@overload(prefer_vector_width, inline="always")
+def _prefer_vector_width_jit():
+    return lambda: _set_vector_width()
+
+
+@intrinsic
+def _set_vector_width(typingctx):
+    def codegen(context, builder, signature, args):
+        set.add(builder.function.attributes, f'"prefer-vector-width"="{VECTOR_BITS}"')
+        return context.get_dummy_value()
+
+    return types.none(), codegen

@@ -1,0 +1,173 @@
+"""Bound kernels: what the batch kernels would cost if only their divider or memory bound.
+
+Each reads and writes exactly the arrays of one batch kernel, flattened, in
+one pass, with the same Numba options (``error_model="numpy"``, the
+fastmath subset of :mod:`._config`). The ``divsqrt`` kernels also do, per leg,
+the divisions and square roots the inverse solve does, all independent of each
+other so only the divider's throughput binds; the ``stream`` kernels do one
+add or compare per value, so only the bytes moved bind. A leg's three values
+are taken from the three thirds of the flat array (leg ``j`` reads ``src[j]``,
+``src[L + j]``, ``src[2 L + j]``): the same bytes as the kernel's, by unit-stride
+loads that need no de-interleaving, so the bound is the lower one. ``bench/`` and
+``pentapod-kin bench`` print each batch kernel as a multiple of its bound.
+
+The counts come from the solve's own code: :func:`._leg.solve_leg` calls
+:func:`._vmath.atan2` three times (one ``/`` each) and ``math.sqrt`` twice,
+and nothing else divides or takes a root; ``bench/asm_check.py`` checks that
+both the kernel's and the bound's vector loops hold those packed instructions.
+"""
+
+import math
+
+from numba import njit, prange
+
+from ._config import JIT, PARALLEL_CHUNKS, PARALLEL_JIT
+
+__all__ = [
+    "DIVISIONS_PER_LEG",
+    "SQRTS_PER_LEG",
+    "divsqrt_angles",
+    "divsqrt_angles_parallel",
+    "divsqrt_mask",
+    "divsqrt_mask_parallel",
+    "stream_angles",
+    "stream_feet",
+    "stream_feet_parallel",
+    "stream_angles_parallel",
+    "stream_mask",
+    "stream_mask_parallel",
+]
+
+#: Divisions of one leg's inverse solve: one per ``atan2``, three ``atan2``.
+DIVISIONS_PER_LEG = 3
+#: Square roots of one leg's inverse solve: the radial reach and Heron's sine.
+SQRTS_PER_LEG = 2
+
+
+@njit(inline="always", **JIT)
+def _divsqrt(x, y, z):
+    """Three divisions and two square roots of one leg's values, all independent."""
+    return x / y, y / z, z / x, math.sqrt(x * x + y * y), math.sqrt(y * y + z * z)
+
+
+@njit(inline="always", **JIT)
+def _divsqrt_angles_range(src, dst, ok, lo, hi):
+    n = ok.size
+    for j in range(lo, hi):
+        x, y, z = src[j], src[n + j], src[2 * n + j]
+        q1, q2, q3, r1, r2 = _divsqrt(x, y, z)
+        dst[j] = q1 + r1
+        dst[n + j] = q2 + r2
+        dst[2 * n + j] = q3
+        ok[j] = r1 > r2
+
+
+@njit(inline="always", **JIT)
+def _divsqrt_mask_range(src, ok, lo, hi):
+    n = ok.size
+    for j in range(lo, hi):
+        q1, q2, q3, r1, r2 = _divsqrt(src[j], src[n + j], src[2 * n + j])
+        ok[j] = q1 + q2 + r1 > q3 + r2
+
+
+@njit(inline="always", **JIT)
+def _stream_angles_range(src, dst, ok, lo, hi):
+    n = ok.size
+    for j in range(lo, hi):
+        x, y, z = src[j], src[n + j], src[2 * n + j]
+        dst[j] = x + 1.0
+        dst[n + j] = y + 1.0
+        dst[2 * n + j] = z + 1.0
+        ok[j] = x > y
+
+
+@njit(inline="always", **JIT)
+def _stream_feet_range(src, dst, lo, hi):
+    n = src.size // 3
+    for j in range(lo, hi):
+        dst[j] = src[j] + 1.0
+        dst[n + j] = src[n + j] + 1.0
+        dst[2 * n + j] = src[2 * n + j] + 1.0
+
+
+@njit(inline="always", **JIT)
+def _stream_mask_range(src, ok, lo, hi):
+    n = ok.size
+    for j in range(lo, hi):
+        ok[j] = src[j] + src[n + j] > src[2 * n + j]
+
+
+@njit(inline="always", **JIT)
+def _chunk(chunk, n):
+    """Legs ``[lo, hi)`` of chunk ``chunk`` of :data:`PARALLEL_CHUNKS` over ``n`` legs."""
+    return chunk * n // PARALLEL_CHUNKS, (chunk + 1) * n // PARALLEL_CHUNKS
+
+
+@njit(**JIT)
+def divsqrt_angles(src, dst, ok):
+    """Write :func:`_divsqrt` of each leg of ``src`` ``(3 L,)`` into ``dst`` and ``ok`` ``(L,)``."""
+    _divsqrt_angles_range(src, dst, ok, 0, ok.size)
+
+
+@njit(**PARALLEL_JIT)
+def divsqrt_angles_parallel(src, dst, ok):
+    """:func:`divsqrt_angles` on all threads."""
+    for chunk in prange(PARALLEL_CHUNKS):
+        lo, hi = _chunk(chunk, ok.size)
+        _divsqrt_angles_range(src, dst, ok, lo, hi)
+
+
+@njit(**JIT)
+def divsqrt_mask(src, ok):
+    """:func:`divsqrt_angles` writing only the mask, as the workspace check does."""
+    _divsqrt_mask_range(src, ok, 0, ok.size)
+
+
+@njit(**PARALLEL_JIT)
+def divsqrt_mask_parallel(src, ok):
+    """:func:`divsqrt_mask` on all threads."""
+    for chunk in prange(PARALLEL_CHUNKS):
+        lo, hi = _chunk(chunk, ok.size)
+        _divsqrt_mask_range(src, ok, lo, hi)
+
+
+@njit(**JIT)
+def stream_angles(src, dst, ok):
+    """Read ``src`` ``(3 L,)``, write ``dst`` ``(3 L,)`` and ``ok`` ``(L,)``: the bytes only."""
+    _stream_angles_range(src, dst, ok, 0, ok.size)
+
+
+@njit(**PARALLEL_JIT)
+def stream_angles_parallel(src, dst, ok):
+    """:func:`stream_angles` on all threads."""
+    for chunk in prange(PARALLEL_CHUNKS):
+        lo, hi = _chunk(chunk, ok.size)
+        _stream_angles_range(src, dst, ok, lo, hi)
+
+
+@njit(**JIT)
+def stream_mask(src, ok):
+    """Read ``src`` ``(3 L,)``, write ``ok`` ``(L,)``: the bytes of the workspace check."""
+    _stream_mask_range(src, ok, 0, ok.size)
+
+
+@njit(**PARALLEL_JIT)
+def stream_mask_parallel(src, ok):
+    """:func:`stream_mask` on all threads."""
+    for chunk in prange(PARALLEL_CHUNKS):
+        lo, hi = _chunk(chunk, ok.size)
+        _stream_mask_range(src, ok, lo, hi)
+
+
+@njit(**JIT)
+def stream_feet(src, dst):
+    """Read ``src`` ``(3 L,)``, write ``dst`` ``(3 L,)``: the bytes of forward kinematics."""
+    _stream_feet_range(src, dst, 0, src.size // 3)
+
+
+@njit(**PARALLEL_JIT)
+def stream_feet_parallel(src, dst):
+    """:func:`stream_feet` on all threads."""
+    for chunk in prange(PARALLEL_CHUNKS):
+        lo, hi = _chunk(chunk, src.size // 3)
+        _stream_feet_range(src, dst, lo, hi)
