@@ -12,18 +12,30 @@ The baseline in the same run is the seed's way: a plain-Python loop over the
 legs with the ``math`` module, the pulse formula per joint and ``sorted`` for
 the schedule. Compare ratios, not absolute times, across machines.
 
+``test_tick_parts`` times the planner's tick at dt = 0.01 (6,000 ticks in
+60 s: 170 us a tick) standing, at a constant 0.15 m/s and under a phone
+joystick's changing command (:func:`conftest.command_at`): ``planner.step``,
+``channel_pulses_us`` and ``two_timer_schedule`` each (mean over 1,000 ticks,
+best of 3 runs), the whole tick, and the tick as a multiple of the plain-Python
+per-leg IK of one pose (``pentapod_kin.baselines.PythonKinematics.solve_pose``,
+best of 5 rounds), all in the same run.
+
 Run from the repository root::
 
     /work/venv/bin/pytest bench/bench_control_cycle.py -p no:cacheprovider -s
 """
 
 import math
+import time
 from itertools import groupby
 
 import numpy as np
 import pytest
+from conftest import COMMAND_KINDS, command_at
 
 import pentapod_kin as pk
+from pentapod_kin.baselines import PythonKinematics
+from pentapod_kin.benchmark import best_time
 from pentapod_kin.servo import ServoMap, slew_limit, slew_max_step, two_timer_schedule
 
 try:
@@ -202,3 +214,46 @@ def test_planner_step_alone(benchmark, capsys):
         planner.step(COMMAND)
     benchmark(planner.step, COMMAND)
     _record(benchmark, "part planner.step", capsys)
+
+
+#: Ticks of each timed run of ``test_tick_parts``, and its planner period.
+PART_TICKS = 1000
+PART_DT = 0.01
+
+
+def _tick_parts(planner, kind, first):
+    """Mean seconds of step, pulses and schedule over :data:`PART_TICKS` ticks."""
+    spent = [0.0, 0.0, 0.0]
+    clock = time.perf_counter
+    for i in range(first, first + PART_TICKS):
+        command = command_at(kind, i)
+        t0 = clock()
+        angles = planner.step(command).angles
+        t1 = clock()
+        pulses = SERVOS.channel_pulses_us(angles)
+        t2 = clock()
+        two_timer_schedule(pulses)
+        t3 = clock()
+        spent[0] += t1 - t0
+        spent[1] += t2 - t1
+        spent[2] += t3 - t2
+    return [s / PART_TICKS for s in spent]
+
+
+@pytest.mark.skipif(Planner is None, reason="pentapod_kin.gait is not available")
+@pytest.mark.parametrize("kind", COMMAND_KINDS)
+def test_tick_parts(capsys, kind):
+    python_ik = PythonKinematics(ROBOT)
+    pose = ROBOT.neutral_feet.tolist()
+    ik_s = best_time(lambda: python_ik.solve_pose(pose), 0.05, rounds=5)
+    planner = Planner(ROBOT, PART_DT)
+    for i in range(200):  # into a steady gait
+        planner.step(command_at(kind, i))
+    runs = [_tick_parts(planner, kind, 200 + r * PART_TICKS) for r in range(3)]
+    step, pulses, schedule = (min(r[k] for r in runs) for k in range(3))
+    tick = min(sum(r) for r in runs)
+    with capsys.disabled():
+        print(f"\ntick, {kind}: planner.step {step * 1e6:.1f} us, channel_pulses_us "
+              f"{pulses * 1e6:.1f} us, two_timer_schedule {schedule * 1e6:.1f} us; tick "
+              f"{tick * 1e6:.1f} us = {tick / ik_s:.1f}x the plain-Python per-leg IK of one pose "
+              f"({ik_s * 1e6:.2f} us); 6,000 ticks {6000 * tick:.2f} s")

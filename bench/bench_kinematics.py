@@ -1,9 +1,14 @@
-"""Kinematics benchmarks: each kernel beside its NumPy and plain-Python baselines.
+"""Kinematics benchmarks: each kernel beside its NumPy and plain-Python baselines,
+its bound kernels, and one pose through every public call beside Pinocchio.
 
 Every timing here is paired with the baselines of :mod:`pentapod_kin.baselines`
 on the same data in the same run; ``bench/report.py`` turns the JSON into the
-table of the README (poses/s, ns per pose, ratio to each baseline). Run from
-the repository root::
+table of the README (poses/s, ns per pose, ratio to each baseline), each batch
+kernel as a multiple of its bounds (:func:`pentapod_kin.benchmark.bound_calls`,
+1 thread and all threads) and the one-pose calls as a multiple of Pinocchio's
+``forwardKinematics`` + ``updateFramePlacements`` on a 15-joint model of the
+same robot, called from Python (skipped when Pinocchio, ``pip install pin``,
+is absent). Run from the repository root::
 
     /work/venv/bin/pytest bench/bench_kinematics.py --benchmark-only \
         --benchmark-json=bench-kinematics.json -p no:cacheprovider
@@ -17,6 +22,11 @@ import pytest
 from conftest import BATCH_SIZES
 
 import pentapod_kin as pk
+from pentapod_kin.benchmark import bound_calls
+from pentapod_kin.workspace import boundary_distance
+
+#: Poses of the kernel-against-bound benchmarks.
+BOUND_POSES = 200_000
 
 #: Slow cases (one call of a second or more) run this many rounds.
 SLOW_ROUNDS = 3
@@ -69,4 +79,82 @@ def test_single_pose_inverse(benchmark, bench_robot, baselines, bench_feet, impl
     else:  # the report's simulation style: Python floats in, per-leg tuples out
         fn = lambda: baselines["python"].solve_pose(pose.tolist())  # noqa: E731
     _tag(benchmark, "inverse, one pose", impl, 1)
+    benchmark(fn)
+
+
+_BOUND_CALLS = bound_calls(pk.Robot(), BOUND_POSES)
+
+
+@pytest.mark.parametrize(("op", "threads", "impl"), [
+    (op, threads, impl) for (op, threads), calls in _BOUND_CALLS.items() for impl in calls
+])
+def test_kernel_and_bound(benchmark, op, threads, impl):
+    """The batch kernel called directly, and its bounds on the same arrays."""
+    benchmark.group = f"bound {op} {threads}"
+    benchmark.extra_info.update(op=op, impl=impl, poses=BOUND_POSES, threads=threads)
+    benchmark.pedantic(_BOUND_CALLS[op, threads][impl], rounds=20, iterations=1,
+                       warmup_rounds=1)
+
+
+def pinocchio_model(robot):
+    """A Pinocchio model of ``robot``: per leg a revolute coxa (z), femur and tibia joint.
+
+    The foot is a frame at the tibia's end; 15 joints for the 5-legged robot.
+    The joints are laid out as the robot's legs (hip at the mount angle, the
+    coxa length along it), not matched to its angle conventions: it times the
+    same amount of kinematic work, not the same numbers.
+    """
+    import pinocchio as pin
+
+    model = pin.Model()
+    for leg in range(robot.n_legs):
+        hip = pin.SE3(pin.utils.rpyToMatrix(0.0, 0.0, float(robot.mount_angles[leg])),
+                      np.asarray(robot.hip_positions[leg], dtype=float))
+        coxa = model.addJoint(0, pin.JointModelRZ(), hip, f"coxa{leg}")
+        femur = model.addJoint(coxa, pin.JointModelRY(),
+                               pin.SE3(np.eye(3), np.array([robot.coxa, 0.0, 0.0])), f"femur{leg}")
+        tibia = model.addJoint(femur, pin.JointModelRY(),
+                               pin.SE3(np.eye(3), np.array([robot.femur, 0.0, 0.0])), f"tibia{leg}")
+        model.addFrame(pin.Frame(f"foot{leg}", tibia, 0,
+                                 pin.SE3(np.eye(3), np.array([robot.tibia, 0.0, 0.0])),
+                                 pin.FrameType.OP_FRAME))
+    return model
+
+
+def _one_pose_calls(robot, feet, angles):
+    """Every public call on one pose, with ``out=`` where it has one."""
+    directions = np.ascontiguousarray(np.tile([1.0, 0.0], (robot.n_legs, 1)))
+    ik_out = (np.empty_like(feet), np.empty(robot.n_legs, dtype=bool))
+    fk_out, mask_out = np.empty_like(angles), np.empty(robot.n_legs, dtype=bool)
+    return {
+        "inverse": lambda: pk.inverse(robot, feet),
+        "inverse out=": lambda: pk.inverse(robot, feet, out=ik_out),
+        "forward": lambda: pk.forward(robot, angles),
+        "forward out=": lambda: pk.forward(robot, angles, out=fk_out),
+        "in_workspace": lambda: pk.in_workspace(robot, feet),
+        "in_workspace out=": lambda: pk.in_workspace(robot, feet, out=mask_out),
+        "leg_points": lambda: pk.leg_points(robot, angles),
+        "boundary_distance": lambda: boundary_distance(robot, feet, directions),
+    }
+
+
+@pytest.mark.parametrize("call", list(_one_pose_calls(pk.Robot(), np.zeros((5, 3)),
+                                                      np.zeros((5, 3)))) + ["pinocchio"])
+def test_one_pose(benchmark, bench_robot, bench_feet, bench_angles, call):
+    """One C-contiguous float64 pose through each public call, and Pinocchio's FK."""
+    feet = np.ascontiguousarray(bench_feet[0])
+    angles = np.ascontiguousarray(bench_angles[0])
+    if call == "pinocchio":
+        pin = pytest.importorskip("pinocchio")
+        model = pinocchio_model(bench_robot)
+        data = model.createData()
+        q = angles.reshape(-1).copy()
+
+        def fn():
+            pin.forwardKinematics(model, data, q)
+            pin.updateFramePlacements(model, data)
+    else:
+        fn = _one_pose_calls(bench_robot, feet, angles)[call]
+    benchmark.group = "one pose"
+    benchmark.extra_info.update(op="one pose", impl=call, poses=1)
     benchmark(fn)

@@ -6,6 +6,8 @@ angles drawn uniformly in the inner 90% of every joint range of the default
 robot, and the feet they put down.
 """
 
+import math
+
 import pytest
 
 import pentapod_kin as pk
@@ -34,3 +36,17 @@ def bench_angles(bench_robot):
 @pytest.fixture(scope="session")
 def bench_feet(bench_robot, bench_angles):
     return pk.forward(bench_robot, bench_angles)
+
+
+#: The control-tick command kinds: standing, a constant 0.15 m/s walk, and a
+#: phone joystick's changing command.
+COMMAND_KINDS = ("standing", "constant", "changing")
+
+
+def command_at(kind, tick):
+    """``(vx, vy, yaw_rate)`` of command ``kind`` at tick ``tick``."""
+    if kind == "standing":
+        return (0.0, 0.0, 0.0)
+    if kind == "constant":
+        return (0.15, 0.0, 0.0)
+    return (0.15 * math.cos(tick / 50), 0.1 * math.sin(tick / 70), 0.3 * math.sin(tick / 90))

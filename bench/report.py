@@ -10,16 +10,20 @@ Times are the best (minimum) round of each benchmark; ratios are baseline time
 over ``pentapod_kin`` time from the same run, so they survive a noisy machine
 better than the absolute figures. ``--startup`` also times fresh processes
 doing ``import pentapod_kin; Robot(); inverse(...)`` with an empty Numba cache
-directory (cold) and again with the cache it left (warm). ``--asm`` compiles
-the batch kernels afresh and counts their packed (SIMD) divisions, square roots
-and FMAs: the evidence that the loop vectorised.
+directory (cold) and again with the cache it left (warm). ``--asm`` runs
+``bench/asm_check.py``: the vector width, packed divisions and square roots,
+gathers and calls of each batch kernel and of its bound kernels.
+
+Besides the table of the README it prints each batch kernel, 1 thread and all
+threads, as a multiple ("x the bound") of its bound kernels of the same run
+(:mod:`pentapod_kin._core._bound`), and one pose through every public call as
+a multiple of Pinocchio's forward kinematics from Python.
 """
 
 import argparse
 import json
 import os
 import platform
-import re
 import subprocess
 import sys
 import tempfile
@@ -34,6 +38,8 @@ def _rows(benchmarks):
     best = {}
     for bench in benchmarks:
         info = bench["extra_info"]
+        if "threads" in info or info["op"] == "one pose":
+            continue
         best[(info["op"], info["poses"], info["impl"])] = bench["stats"]["min"]
     keys = sorted({(op, poses) for op, poses, _ in best}, key=lambda k: (k[0], k[1]))
     for op, poses in keys:
@@ -59,6 +65,34 @@ def _table(benchmarks):
     return "\n".join(lines)
 
 
+def _bound_table(benchmarks):
+    best = {(b["extra_info"]["op"], b["extra_info"]["threads"], b["extra_info"]["impl"]):
+            b["stats"]["min"] / b["extra_info"]["poses"] * 1e9
+            for b in benchmarks if "threads" in b["extra_info"]}
+    lines = ["| kernel | threads | ns per pose | div+sqrt bound, ns | x the div+sqrt bound | "
+             "stream bound, ns | x the stream bound |", "|---|---|---:|---:|---:|---:|---:|"]
+    for (op, threads, impl), ns in sorted(best.items()):
+        if impl != "kernel":
+            continue
+        cells = []
+        for bound in ("div+sqrt bound", "stream bound"):
+            b = best.get((op, threads, bound))
+            cells += ["", ""] if b is None else [f"{b:.1f}", f"{ns / b:.2f}x"]
+        lines.append(f"| {op} | {threads} | {ns:.1f} | " + " | ".join(cells) + " |")
+    return "\n".join(lines)
+
+
+def _one_pose_table(benchmarks):
+    best = {b["extra_info"]["impl"]: b["stats"]["min"] for b in benchmarks
+            if b["extra_info"]["op"] == "one pose"}
+    pin = best.get("pinocchio")
+    lines = ["| one pose | us per call | x Pinocchio FK + frames |", "|---|---:|---:|"]
+    for impl, t in best.items():
+        ratio = f"{t / pin:.2f}x" if pin else "-"
+        lines.append(f"| {impl} | {t * 1e6:.2f} | {ratio} |")
+    return "\n".join(lines)
+
+
 def _startup_seconds(env, repeats):
     times = []
     for _ in range(repeats):
@@ -68,46 +102,13 @@ def _startup_seconds(env, repeats):
     return min(times)
 
 
-def _vector_ops():
-    import numpy as np
-    from numba import njit
-
-    import pentapod_kin as pk
-    from pentapod_kin._core import _kernels
-
-    robot = pk.Robot()
-    feet = np.ascontiguousarray(pk.forward(robot, np.zeros((300, robot.n_legs, 3))))
-    mask = np.empty(feet.shape[:-1], dtype=bool)
-    calls = {
-        "inverse_kernel": (feet, robot._params, np.empty_like(feet), mask),
-        "workspace_kernel": (feet, robot._params, mask),
-        "forward_kernel": (feet, robot._params, np.empty_like(feet)),
-    }
-    patterns = {
-        "packed div": r"vdivpd\s+[^\n]*%[yz]mm",
-        "packed sqrt": r"vsqrtpd\s+[^\n]*%[yz]mm",
-        "packed fma": r"vfmadd\w*pd\s+[^\n]*%[yz]mm",
-        "zmm/ymm instructions": r"^\s+v\w+\s+[^\n]*%[yz]mm",
-    }
-    for name, args in calls.items():
-        kernel = getattr(_kernels, name)
-        # cached code cannot be inspected: compile a copy without the cache
-        options = {k: v for k, v in kernel.targetoptions.items() if k != "nopython"}
-        fresh = njit(**{**options, "cache": False})(kernel.py_func)
-        fresh(*args)
-        asm = fresh.inspect_asm(fresh.signatures[0])
-        counts = ", ".join(f"{label} {len(re.findall(p, asm, re.M))}"
-                           for label, p in patterns.items())
-        print(f"{name}: {counts}")
-
-
 def main(argv=None):
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("json_file")
     parser.add_argument("--startup", action="store_true",
                         help="also time fresh processes, cold and warm Numba cache")
     parser.add_argument("--asm", action="store_true",
-                        help="also count the SIMD instructions of the batch kernels")
+                        help="also inspect the machine code (bench/asm_check.py)")
     args = parser.parse_args(argv)
     with open(args.json_file) as fh:
         data = json.load(fh)
@@ -116,6 +117,10 @@ def main(argv=None):
           f"{os.cpu_count()} logical CPUs, Python {platform.python_version()}; "
           f"run {data.get('datetime', '?')}")
     print(_table(data["benchmarks"]))
+    print("\nbatch kernels against their bounds (best of 20 rounds each, same run):")
+    print(_bound_table(data["benchmarks"]))
+    print("\none pose, best round:")
+    print(_one_pose_table(data["benchmarks"]))
     if args.startup:
         with tempfile.TemporaryDirectory() as cache:
             env = {**os.environ, "NUMBA_CACHE_DIR": cache}
@@ -125,7 +130,8 @@ def main(argv=None):
               f"warm cache {warm:.2f} s (best of 5)")
     if args.asm:
         print()
-        _vector_ops()
+        subprocess.run([sys.executable, os.path.join(os.path.dirname(__file__), "asm_check.py")],
+                       check=True)
 
 
 if __name__ == "__main__":

@@ -14,10 +14,12 @@ import sys
 import time
 from collections.abc import Callable
 from dataclasses import dataclass
+from functools import partial
 from typing import TextIO
 
 import numpy as np
 
+from ._core import _bound, _kernels
 from .baselines import NumpyKinematics, PythonKinematics
 from .kinematics import forward, in_workspace, inverse
 from .robot import Robot
@@ -28,6 +30,9 @@ __all__ = [
     "best_time",
     "kinematics_timings",
     "single_pose_timings",
+    "bound_calls",
+    "bound_timings",
+    "bound_table",
     "control_cycle_time",
     "report",
 ]
@@ -110,6 +115,73 @@ def kinematics_timings(robot: Robot, sizes: tuple[int, ...], python_max: int,
     return out
 
 
+def bound_calls(robot: Robot, poses: int) -> dict[tuple[str, str], dict[str, Callable[[], None]]]:
+    """Each batch kernel and its bound kernels on the same arrays, 1 thread and all threads.
+
+    Keys are ``(op, threads)`` with ``threads`` ``"1"`` or ``"all"``; values map
+    ``"kernel"``, ``"div+sqrt bound"`` (inverse and in_workspace only) and
+    ``"stream bound"`` to calls without arguments. The kernels are called
+    directly (no wrapper), the bounds on the flat views of the same arrays
+    (:mod:`pentapod_kin._core._bound`).
+    """
+    k, b, p = _kernels, _bound, robot._params
+    angles = np.nan_to_num(benchmark_angles(robot, poses))
+    feet = forward(robot, angles)
+    out, ok = np.empty_like(feet), np.empty(feet.shape[:-1], dtype=np.bool_)
+    src, dst, mask = feet.reshape(-1), out.reshape(-1), ok.reshape(-1)
+    calls = {}
+    for threads, par in (("1", ""), ("all", "_parallel")):
+        def run(module, name, *args, par=par):
+            return partial(getattr(module, name + par), *args)
+        calls["inverse", threads] = {
+            "kernel": run(k, "inverse_kernel", feet, p, out, ok),
+            "div+sqrt bound": run(b, "divsqrt_angles", src, dst, mask),
+            "stream bound": run(b, "stream_angles", src, dst, mask),
+        }
+        calls["in_workspace", threads] = {
+            "kernel": run(k, "workspace_kernel", feet, p, ok),
+            "div+sqrt bound": run(b, "divsqrt_mask", src, mask),
+            "stream bound": run(b, "stream_mask", src, mask),
+        }
+        calls["forward", threads] = {
+            "kernel": run(k, "forward_kernel", angles, p, out),
+            "stream bound": run(b, "stream_feet", src, dst),
+        }
+    return calls
+
+
+def bound_timings(robot: Robot, poses: int, round_s: float) -> list[Timing]:
+    """Time every call of :func:`bound_calls`; ``impl`` is ``"<name>, <threads> thread(s)"``."""
+    out = []
+    for (op, threads), calls in bound_calls(robot, poses).items():
+        for name, fn in calls.items():
+            out.append(Timing(op, poses, f"{name}, {threads} threads",
+                              best_time(fn, round_s, rounds=7)))
+    return out
+
+
+def bound_table(timings: list[Timing]) -> list[str]:
+    """Markdown rows: each kernel's ns per pose and its multiple of each bound.
+
+    ``timings`` are those of :func:`bound_timings`.
+    """
+    best = {(t.op, t.impl): t for t in timings}
+    lines = ["| kernel | threads | ns per pose | div+sqrt bound, ns | x the div+sqrt bound | "
+             "stream bound, ns | x the stream bound |", "|---|---|---:|---:|---:|---:|---:|"]
+    for t in timings:
+        name, threads = t.impl.split(", ")
+        if name != "kernel":
+            continue
+        cells = []
+        for bound in ("div+sqrt bound", "stream bound"):
+            b = best.get((t.op, f"{bound}, {threads}"))
+            cells += ["", ""] if b is None else [f"{b.ns_per_pose:.1f}",
+                                                 f"{t.seconds / b.seconds:.2f}x"]
+        lines.append(f"| {t.op} | {threads.removesuffix(' threads')} | {t.ns_per_pose:.1f} | "
+                     + " | ".join(cells) + " |")
+    return lines
+
+
 def single_pose_timings(robot: Robot, round_s: float) -> list[Timing]:
     """One ``(n_legs, 3)`` pose through the public inverse, with and without ``out=``."""
     pose = np.ascontiguousarray(robot.neutral_feet)
@@ -174,6 +246,11 @@ def report(robot: Robot | None = None, quick: bool = False, file: TextIO = sys.s
                           else f"{b.seconds / t.seconds:.1f}x")
         print(f"| {t.op} | {t.poses:,} | {t.impl} | {t.poses_per_second:,.0f} | "
               f"{t.ns_per_pose:,.0f} | {ratios[0]} | {ratios[1]} |", file=file)
+    poses = 10_000 if quick else 200_000
+    print(f"\nbatch kernels against their bounds ({poses:,} poses, best of 7 rounds; a bound "
+          "does the kernel's divisions and square roots, or only moves its bytes):", file=file)
+    for line in bound_table(bound_timings(robot, poses, round_s)):
+        print(line, file=file)
     cycle = control_cycle_time(robot, round_s)
     print(f"\ncontrol cycle (planner step + servo pulses + two-timer schedule): "
           f"{cycle * 1e6:.1f} us; servo update-rate ceiling {1 / cycle:,.0f} Hz, "

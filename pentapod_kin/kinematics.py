@@ -31,12 +31,17 @@ from ._core._kernels import (
     forward_kernel_parallel,
     inverse_kernel,
     inverse_kernel_parallel,
-    inverse_pose_kernel,
     leg_points_kernel,
     workspace_kernel,
     workspace_kernel_parallel,
 )
 from ._core._parallel import run_batch
+from ._core._pose import (
+    forward_pose_kernel,
+    inverse_pose_kernel,
+    leg_points_pose_kernel,
+    workspace_pose_kernel,
+)
 from .robot import Robot
 
 __all__ = ["inverse", "forward", "in_workspace", "leg_points"]
@@ -141,6 +146,13 @@ def in_workspace(robot: Robot, feet: Any, out: np.ndarray | None = None) -> np.n
     TypeError, ValueError
         As :func:`inverse`.
     """
+    if is_pose_candidate(robot, feet):  # one control cycle, as in inverse
+        try:
+            ok = np.empty(feet.shape[0], dtype=np.bool_) if out is None else out
+            if workspace_pose_kernel(feet, robot._params, ok):
+                return ok
+        except TypeError:
+            pass
     check_robot(robot)
     a = as_leg_batch(feet, robot.n_legs, "feet")
     if out is None:
@@ -175,6 +187,13 @@ def forward(robot: Robot, angles: Any, out: np.ndarray | None = None) -> np.ndar
     TypeError, ValueError
         As :func:`inverse`, for ``angles``.
     """
+    if is_pose_candidate(robot, angles):  # one control cycle, as in inverse
+        try:
+            feet = np.empty((angles.shape[0], 3)) if out is None else out
+            if forward_pose_kernel(angles, robot._params, feet):
+                return feet
+        except TypeError:
+            pass
     check_robot(robot)
     a = as_leg_batch(angles, robot.n_legs, "angles")
     feet = np.empty(a.shape, dtype=a.dtype) if out is None else check_out(
@@ -206,6 +225,13 @@ def leg_points(robot: Robot, angles: Any) -> np.ndarray:
     TypeError, ValueError
         As :func:`forward`.
     """
+    if is_pose_candidate(robot, angles):  # one pose, as in inverse
+        try:
+            points = np.empty((angles.shape[0], 4, 3))
+            if leg_points_pose_kernel(angles, robot._params, points):
+                return points
+        except TypeError:
+            pass
     check_robot(robot)
     a = as_leg_batch(angles, robot.n_legs, "angles")
     points = np.empty((*a.shape[:-1], 4, 3), dtype=a.dtype)

@@ -16,8 +16,8 @@ from typing import Any
 
 import numpy as np
 
-from ._arrays import as_leg_batch, check_robot
-from ._core._boundary import boundary_distance_kernel
+from ._arrays import as_leg_batch, check_robot, is_pose_candidate
+from ._core._boundary import boundary_distance_kernel, boundary_distance_pose_kernel
 from .robot import Robot
 
 __all__ = ["boundary_distance"]
@@ -66,6 +66,15 @@ def boundary_distance(robot: Robot, feet: Any, directions: Any) -> np.ndarray:
     >>> d.shape
     (5,)
     """
+    if is_pose_candidate(robot, feet) and is_pose_candidate(robot, directions):
+        # one pose: C-contiguous float64 only (TypeError otherwise), shapes checked inside
+        try:
+            out = np.empty(feet.shape[0])
+            if boundary_distance_pose_kernel(feet, directions, robot._params, SCAN_STEP,
+                                             TOLERANCE, out):
+                return out
+        except TypeError:
+            pass
     check_robot(robot)
     n = robot.n_legs
     f = as_leg_batch(feet, n, "feet")

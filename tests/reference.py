@@ -349,3 +349,30 @@ def body_scale(robot, pose, twist, dt, feet, stance, prev, max_step, min_margin,
         mid = 0.5 * (low + high)
         low, high = (mid, high) if fits(mid) else (low, mid)
     return low
+
+
+# --- bound kernels (bench only: the divisions, square roots and bytes of the solve) ---
+
+
+def bound_divsqrt(src):
+    """``(dst, ok, mask)`` of the divsqrt bound kernels for flat ``src`` (3 L,), one leg at a time.
+
+    Leg ``j`` is ``src[j], src[L + j], src[2 L + j]``.
+    """
+    n = len(src) // 3
+    dst, ok, mask = np.empty(3 * n), np.empty(n, dtype=bool), np.empty(n, dtype=bool)
+    for j in range(n):
+        x, y, z = (float(v) for v in (src[j], src[n + j], src[2 * n + j]))
+        q1, q2, q3 = x / y, y / z, z / x
+        r1, r2 = math.sqrt(x * x + y * y), math.sqrt(y * y + z * z)
+        dst[j], dst[n + j], dst[2 * n + j] = q1 + r1, q2 + r2, q3
+        ok[j] = r1 > r2
+        mask[j] = q1 + q2 + r1 > q3 + r2
+    return dst, ok, mask
+
+
+def bound_stream(src):
+    """``(dst, ok, mask)`` of the stream bound kernels for flat ``src`` (3 L,)."""
+    n = len(src) // 3
+    x, y, z = (np.asarray(src[k * n:(k + 1) * n], dtype=float) for k in range(3))
+    return np.concatenate([x + 1.0, y + 1.0, z + 1.0]), x > y, x + y > z

@@ -25,10 +25,10 @@ from pentapod_kin._core._kernels import (
     forward_kernel_parallel,
     inverse_kernel,
     inverse_kernel_parallel,
-    inverse_pose_kernel,
     workspace_kernel,
     workspace_kernel_parallel,
 )
+from pentapod_kin._core._pose import forward_pose_kernel, inverse_pose_kernel, workspace_pose_kernel
 from pentapod_kin._core._vmath import SINCOS_MAX_ARG, atan2, sincos
 
 from . import reference
@@ -247,11 +247,6 @@ def test_serial_parallel_and_single_pose_paths_agree_bit_for_bit(robot, big_batc
     (a_ser, ok_ser), (a_par, ok_par) = results
     np.testing.assert_array_equal(a_par, a_ser)
     np.testing.assert_array_equal(ok_par, ok_ser)
-    for k in range(0, feet.shape[0], 97):  # every block position, sampled
-        a1, ok1 = np.empty((robot.n_legs, 3)), np.empty(robot.n_legs, dtype=bool)
-        assert inverse_pose_kernel(np.ascontiguousarray(feet[k]), p, a1, ok1)
-        np.testing.assert_array_equal(a1, a_ser[k])
-        np.testing.assert_array_equal(ok1, ok_ser[k])
     masks = [np.empty(feet.shape[:-1], dtype=bool) for _ in range(2)]
     workspace_kernel(feet, p, masks[0])
     workspace_kernel_parallel(feet, p, masks[1])
@@ -261,6 +256,15 @@ def test_serial_parallel_and_single_pose_paths_agree_bit_for_bit(robot, big_batc
     forward_kernel(q, p, fk[0])
     forward_kernel_parallel(q, p, fk[1])
     np.testing.assert_array_equal(fk[0], fk[1])
+    for k in range(0, feet.shape[0], 97):  # every lane of a group, sampled
+        a1, ok1 = np.empty((robot.n_legs, 3)), np.empty(robot.n_legs, dtype=bool)
+        assert inverse_pose_kernel(np.ascontiguousarray(feet[k]), p, a1, ok1)
+        np.testing.assert_array_equal(a1, a_ser[k])
+        np.testing.assert_array_equal(ok1, ok_ser[k])
+        assert workspace_pose_kernel(np.ascontiguousarray(feet[k]), p, ok1)
+        np.testing.assert_array_equal(ok1, ok_ser[k])
+        assert forward_pose_kernel(np.ascontiguousarray(q[k]), p, a1)
+        np.testing.assert_array_equal(a1, fk[0][k])
 
 
 def test_public_calls_take_the_serial_path_while_the_lock_is_held(robot, big_batch):

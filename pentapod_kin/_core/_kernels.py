@@ -17,12 +17,19 @@ they give bit-identical results.
 import math
 
 import numpy as np
-from numba import njit, prange, types
+from numba import njit, prange
 from numba.extending import overload
 
 from ._config import JIT, LANES, PARALLEL_CHUNKS, PARALLEL_JIT
-from ._leg import ik_constants, leg_plane, leg_to_body, solve_leg
-from ._vmath import SINCOS_MAX_ARG, prefer_vector_width, sincos
+from ._leg import (
+    beyond_sincos,
+    foot,
+    foot_libm,
+    ik_constants,
+    solve_leg,
+    write_leg_points,
+)
+from ._vmath import prefer_vector_width
 
 
 @njit(inline="always", **JIT)
@@ -125,15 +132,6 @@ def _workspace_groups(feet, p, ok, first, last):
 
 
 @njit(inline="always", **JIT)
-def _foot_libm(theta, phi, alpha, p, leg):
-    """Foot in the body frame with libm's sin/cos (any argument size)."""
-    _, _, _, foot_r, foot_z = leg_plane(
-        math.sin(phi), math.cos(phi), math.sin(alpha - phi), math.cos(alpha - phi), p, leg
-    )
-    return leg_to_body(math.sin(theta), math.cos(theta), foot_r, foot_z, p, leg)
-
-
-@njit(inline="always", **JIT)
 def _forward_group(src, lane_p, dst, m):
     """Write the feet of the ``m`` angle triples of ``src`` into ``dst`` (flat).
 
@@ -142,18 +140,9 @@ def _forward_group(src, lane_p, dst, m):
     """
     huge = 0
     for j in range(m):
-        theta, phi = float(src[3 * j]), float(src[3 * j + 1])
-        tibia = float(src[3 * j + 2]) - phi
-        sin_theta, cos_theta = sincos(theta)
-        sin_phi, cos_phi = sincos(phi)
-        sin_tibia, cos_tibia = sincos(tibia)
-        _, _, _, foot_r, foot_z = leg_plane(sin_phi, cos_phi, sin_tibia, cos_tibia, lane_p, j)
-        dst[3 * j], dst[3 * j + 1], dst[3 * j + 2] = leg_to_body(
-            sin_theta, cos_theta, foot_r, foot_z, lane_p, j
-        )
-        huge += (abs(theta) > SINCOS_MAX_ARG) | (abs(phi) > SINCOS_MAX_ARG) | (
-            abs(tibia) > SINCOS_MAX_ARG
-        )
+        theta, phi, alpha = float(src[3 * j]), float(src[3 * j + 1]), float(src[3 * j + 2])
+        dst[3 * j], dst[3 * j + 1], dst[3 * j + 2] = foot(theta, phi, alpha, lane_p, j)
+        huge += beyond_sincos(theta, phi, alpha)
     return huge
 
 
@@ -172,8 +161,8 @@ def _forward_groups(angles, p, feet, first, last):
         if _forward_group(src, lane_p, out, count * n):  # beyond the vector range: libm, rare
             for j in range(count * n):
                 theta, phi, alpha = src[3 * j], src[3 * j + 1], src[3 * j + 2]
-                if max(abs(theta), abs(phi), abs(alpha - phi)) > SINCOS_MAX_ARG:
-                    out[3 * j], out[3 * j + 1], out[3 * j + 2] = _foot_libm(
+                if beyond_sincos(theta, phi, alpha):
+                    out[3 * j], out[3 * j + 1], out[3 * j + 2] = foot_libm(
                         theta, phi, alpha, p, j % n
                     )
 
@@ -192,40 +181,6 @@ def inverse_kernel_parallel(feet, p, angles, ok):
     for chunk in prange(n_chunks):
         first, last = _chunk(chunk, n_chunks, n_groups)
         _inverse_groups(feet, p, angles, ok, first, last)
-
-
-_POSE = types.Array(types.float64, 2, "C")
-_POSE_READONLY = types.Array(types.float64, 2, "C", readonly=True)
-_MASK = types.Array(types.boolean, 1, "C")
-
-
-@njit(
-    [types.boolean(feet, _POSE_READONLY, _POSE, _MASK) for feet in (_POSE, _POSE_READONLY)],
-    **JIT,
-)
-def inverse_pose_kernel(feet, p, angles, ok):
-    """:func:`inverse_kernel` for one pose ``(n, 3)``: no groups, no tables.
-
-    Compiled only for C-contiguous float64 input, the robot's read-only
-    parameters and C-contiguous writeable outputs (anything else is a
-    TypeError). Returns False, writing nothing, unless ``feet`` is
-    ``(p.shape[0], 3)`` and the outputs fit it.
-    """
-    n = p.shape[0]
-    if not (
-        feet.shape[0] == n and feet.shape[1] == 3 and angles.shape[0] == n
-        and angles.shape[1] == 3 and ok.shape[0] == n
-    ):
-        return False
-    for leg in range(n):
-        theta, phi, alpha, good = solve_leg(
-            feet[leg, 0], feet[leg, 1], feet[leg, 2], ik_constants(p, leg)
-        )
-        angles[leg, 0] = theta if good else math.nan
-        angles[leg, 1] = phi if good else math.nan
-        angles[leg, 2] = alpha if good else math.nan
-        ok[leg] = good
-    return True
 
 
 @njit(**JIT)
@@ -265,20 +220,5 @@ def leg_points_kernel(angles, p, points):
     """Hip, femur joint, knee and foot ``(M, n, 4, 3)`` for angles ``(M, n, 3)``."""
     for k in range(angles.shape[0]):
         for leg in range(angles.shape[1]):
-            theta, phi, alpha = angles[k, leg, 0], angles[k, leg, 1], angles[k, leg, 2]
-            coxa_r, knee_r, knee_z, foot_r, foot_z = leg_plane(
-                math.sin(phi), math.cos(phi), math.sin(alpha - phi), math.cos(alpha - phi), p, leg
-            )
-            # the hip is known even when the angles are NaN
-            x, y, z = leg_to_body(0.0, 1.0, 0.0, 0.0, p, leg)
-            points[k, leg, 0, 0] = x
-            points[k, leg, 0, 1] = y
-            points[k, leg, 0, 2] = z
-            radial = (coxa_r, knee_r, foot_r)
-            height = (0.0, knee_z, foot_z)
-            sin_theta, cos_theta = math.sin(theta), math.cos(theta)
-            for j in range(1, 4):
-                x, y, z = leg_to_body(sin_theta, cos_theta, radial[j - 1], height[j - 1], p, leg)
-                points[k, leg, j, 0] = x
-                points[k, leg, j, 1] = y
-                points[k, leg, j, 2] = z
+            write_leg_points(points[k, leg], angles[k, leg, 0], angles[k, leg, 1],
+                             angles[k, leg, 2], p, leg)

@@ -21,7 +21,7 @@ from ._params import (
     PARAM_LIMITS,
     PARAM_SIN,
 )
-from ._vmath import atan2
+from ._vmath import SINCOS_MAX_ARG, atan2, sincos
 
 _PI_4 = 0.25 * math.pi
 _3PI_4 = 0.75 * math.pi
@@ -154,3 +154,52 @@ def leg_to_body(sin_theta, cos_theta, radial, height, p, leg):
         float(p[leg, PARAM_HIP_Y]) + sg * lx + cg * ly,
         float(p[leg, PARAM_HIP_Z]) + height + 0.0 * sin_theta,
     )
+
+
+@njit(inline="always", **JIT)
+def beyond_sincos(theta, phi, alpha):
+    """Whether an angle of :func:`foot` is beyond the range of the vector ``sincos``."""
+    return (abs(theta) > SINCOS_MAX_ARG) | (abs(phi) > SINCOS_MAX_ARG) | (
+        abs(alpha - phi) > SINCOS_MAX_ARG
+    )
+
+
+@njit(inline="always", **JIT)
+def foot(theta, phi, alpha, p, leg):
+    """Foot in the body frame with the vector ``sincos`` (wrong if :func:`beyond_sincos`)."""
+    tibia = alpha - phi
+    sin_theta, cos_theta = sincos(theta)
+    sin_phi, cos_phi = sincos(phi)
+    sin_tibia, cos_tibia = sincos(tibia)
+    _, _, _, foot_r, foot_z = leg_plane(sin_phi, cos_phi, sin_tibia, cos_tibia, p, leg)
+    return leg_to_body(sin_theta, cos_theta, foot_r, foot_z, p, leg)
+
+
+@njit(inline="always", **JIT)
+def foot_libm(theta, phi, alpha, p, leg):
+    """Foot in the body frame with libm's sin/cos (any argument size)."""
+    _, _, _, foot_r, foot_z = leg_plane(
+        math.sin(phi), math.cos(phi), math.sin(alpha - phi), math.cos(alpha - phi), p, leg
+    )
+    return leg_to_body(math.sin(theta), math.cos(theta), foot_r, foot_z, p, leg)
+
+
+@njit(inline="always", **JIT)
+def write_leg_points(points, theta, phi, alpha, p, leg):
+    """Write hip, femur joint, knee and foot of ``leg`` into ``points`` ``(4, 3)`` (libm)."""
+    coxa_r, knee_r, knee_z, foot_r, foot_z = leg_plane(
+        math.sin(phi), math.cos(phi), math.sin(alpha - phi), math.cos(alpha - phi), p, leg
+    )
+    # the hip is known even when the angles are NaN
+    x, y, z = leg_to_body(0.0, 1.0, 0.0, 0.0, p, leg)
+    points[0, 0] = x
+    points[0, 1] = y
+    points[0, 2] = z
+    radial = (coxa_r, knee_r, foot_r)
+    height = (0.0, knee_z, foot_z)
+    sin_theta, cos_theta = math.sin(theta), math.cos(theta)
+    for j in range(1, 4):
+        x, y, z = leg_to_body(sin_theta, cos_theta, radial[j - 1], height[j - 1], p, leg)
+        points[j, 0] = x
+        points[j, 1] = y
+        points[j, 2] = z
