@@ -23,13 +23,14 @@ from numba.extending import overload
 from ._config import JIT, LANES, PARALLEL_CHUNKS, PARALLEL_JIT
 from ._leg import (
     beyond_sincos,
-    foot,
     foot_libm,
     ik_constants,
-    solve_leg,
+    leg_plane,
+    leg_to_body,
+    solve_leg_with,
     write_leg_points,
 )
-from ._vmath import prefer_vector_width
+from ._vmath import ATAN2_CONSTANTS, SINCOS_MAX_ARG, opaque, prefer_vector_width, sincos
 
 
 @njit(inline="always", **JIT)
@@ -84,11 +85,11 @@ def _chunk(chunk, n_chunks, n_groups):
 
 
 @njit(inline="always", **JIT)
-def _solve_group(src, lane_p, dst, ok, m):
+def _solve_group(src, lane_p, atan2_k, dst, ok, m):
     """Inverse solve of the ``m`` feet of ``src`` into ``dst`` and ``ok`` (flat)."""
     for j in range(m):
-        theta, phi, alpha, good = solve_leg(
-            src[3 * j], src[3 * j + 1], src[3 * j + 2], ik_constants(lane_p, j)
+        theta, phi, alpha, good = solve_leg_with(
+            src[3 * j], src[3 * j + 1], src[3 * j + 2], ik_constants(lane_p, j), atan2_k
         )
         dst[3 * j] = theta if good else math.nan
         dst[3 * j + 1] = phi if good else math.nan
@@ -97,16 +98,19 @@ def _solve_group(src, lane_p, dst, ok, m):
 
 
 @njit(inline="always", **JIT)
-def _check_group(src, lane_p, ok, m):
+def _check_group(src, lane_p, atan2_k, ok, m):
     """Write the ``ok`` of :func:`_solve_group` alone."""
     for j in range(m):
-        ok[j] = solve_leg(src[3 * j], src[3 * j + 1], src[3 * j + 2], ik_constants(lane_p, j))[3]
+        ok[j] = solve_leg_with(
+            src[3 * j], src[3 * j + 1], src[3 * j + 2], ik_constants(lane_p, j), atan2_k
+        )[3]
 
 
 @njit(inline="always", **JIT)
 def _inverse_groups(feet, p, angles, ok, first, last):
     prefer_vector_width()
     lane_p = _lane_params(p).T
+    atan2_k = opaque(ATAN2_CONSTANTS)
     n = feet.shape[1]
     scratch = np.empty(LANES * n * 3)
     dst = angles.reshape(angles.size)
@@ -115,20 +119,23 @@ def _inverse_groups(feet, p, angles, ok, first, last):
         k0 = group * LANES
         count = min(LANES, feet.shape[0] - k0)
         f0 = k0 * n
-        _solve_group(_group(feet, k0, count, scratch), lane_p, dst[3 * f0:], good[f0:], count * n)
+        _solve_group(_group(feet, k0, count, scratch), lane_p, atan2_k, dst[3 * f0:], good[f0:],
+                     count * n)
 
 
 @njit(inline="always", **JIT)
 def _workspace_groups(feet, p, ok, first, last):
     prefer_vector_width()
     lane_p = _lane_params(p).T
+    atan2_k = opaque(ATAN2_CONSTANTS)
     n = feet.shape[1]
     scratch = np.empty(LANES * n * 3)
     good = ok.reshape(ok.size)
     for group in range(first, last):
         k0 = group * LANES
         count = min(LANES, feet.shape[0] - k0)
-        _check_group(_group(feet, k0, count, scratch), lane_p, good[k0 * n:], count * n)
+        _check_group(_group(feet, k0, count, scratch), lane_p, atan2_k, good[k0 * n:],
+                     count * n)
 
 
 @njit(inline="always", **JIT)
@@ -136,13 +143,23 @@ def _forward_group(src, lane_p, dst, m):
     """Write the feet of the ``m`` angle triples of ``src`` into ``dst`` (flat).
 
     Returns the count of angles beyond :data:`SINCOS_MAX_ARG`, whose feet are
-    left wrong.
+    left wrong. The body is :func:`._leg.foot` written out: called through it,
+    this loop does not vectorise.
     """
     huge = 0
     for j in range(m):
         theta, phi, alpha = float(src[3 * j]), float(src[3 * j + 1]), float(src[3 * j + 2])
-        dst[3 * j], dst[3 * j + 1], dst[3 * j + 2] = foot(theta, phi, alpha, lane_p, j)
-        huge += beyond_sincos(theta, phi, alpha)
+        tibia = alpha - phi
+        sin_theta, cos_theta = sincos(theta)
+        sin_phi, cos_phi = sincos(phi)
+        sin_tibia, cos_tibia = sincos(tibia)
+        _, _, _, foot_r, foot_z = leg_plane(sin_phi, cos_phi, sin_tibia, cos_tibia, lane_p, j)
+        dst[3 * j], dst[3 * j + 1], dst[3 * j + 2] = leg_to_body(
+            sin_theta, cos_theta, foot_r, foot_z, lane_p, j
+        )
+        huge += (abs(theta) > SINCOS_MAX_ARG) | (abs(phi) > SINCOS_MAX_ARG) | (
+            abs(tibia) > SINCOS_MAX_ARG
+        )
     return huge
 
 

@@ -21,7 +21,7 @@ from ._params import (
     PARAM_LIMITS,
     PARAM_SIN,
 )
-from ._vmath import SINCOS_MAX_ARG, atan2, sincos
+from ._vmath import ATAN2_CONSTANTS, SINCOS_MAX_ARG, atan2_with, sincos
 
 _PI_4 = 0.25 * math.pi
 _3PI_4 = 0.75 * math.pi
@@ -64,9 +64,17 @@ def ik_constants(p, leg):
 
 @njit(inline="always", **JIT)
 def solve_leg(px, py, pz, k):
+    """:func:`solve_leg_with` the constants of :func:`._vmath.atan2` as they are."""
+    return solve_leg_with(px, py, pz, k, ATAN2_CONSTANTS)
+
+
+@njit(inline="always", **JIT)
+def solve_leg_with(px, py, pz, k, atan2_k):
     """Equations 1-12 (repaired) for one foot in the body frame, branch-free.
 
-    ``k`` is :func:`ik_constants` of the leg. Returns ``theta, phi, alpha, ok``;
+    ``k`` is :func:`ik_constants` of the leg, ``atan2_k`` the constants of
+    :func:`._vmath.atan2_with` (the batch kernels pass them through
+    :func:`._vmath.opaque`). Returns ``theta, phi, alpha, ok``;
     ``ok`` is False when the foot is out of reach, non-finite or needs a joint
     outside its limits (the angles are then meaningless, the callers write NaN).
 
@@ -88,7 +96,7 @@ def solve_leg(px, py, pz, k):
     # body frame -> leg frame (eq. 13 with -gamma)
     x = cg * dx + sg * dy
     y = cg * dy - sg * dx
-    theta = atan2(x, y)  # eq. 1
+    theta = atan2_with(x, y, atan2_k)  # eq. 1
     ex = math.sqrt(x * x + y * y) - a  # eqs. 2, 5-7, signed
     ey = hz - float(pz)
     d2 = ex * ex + ey * ey
@@ -97,11 +105,11 @@ def solve_leg(px, py, pz, k):
     heron = (d2 - bmc2) * (bpc2 - d2)
     sin_both = math.sqrt(heron if heron > 0.0 else 0.0)  # clamped on the boundary
     reach = abs(cos_alpha) <= lim_cos_alpha and cos_c * cos_c <= lim_cos_c2 * d2 and d2 > 0.0
-    alpha = atan2(sin_both, cos_alpha)  # eq. 4
+    alpha = atan2_with(sin_both, cos_alpha, atan2_k)  # eq. 4
     # c + e = arg((cos_c + i sin_c) (E_y + i E_x)), eqs. 10-11
     re = cos_c * ey - sin_both * ex
     im = cos_c * ex + sin_both * ey
-    c_plus_e = atan2(im, re)
+    c_plus_e = atan2_with(im, re, atan2_k)
     # c is in [0, pi] and e in (-pi, pi]: their quadrants put the sum within
     # pi/2 of this guess, which picks the 2 pi branch of the atan2
     guess = (_PI_4 if cos_c >= 0.0 else _3PI_4) + math.copysign(
