@@ -21,12 +21,13 @@ PARALLEL_JIT = {**JIT, "parallel": True}
 #: boundary and reachable. Beyond it the foot is out of reach.
 ACOS_CLAMP = 1e-12
 
-#: Feet per vector lane group: the batch kernels run over the flat
-#: ``(M * n_legs)`` feet in groups of ``LANES * n_legs`` (``LANES`` poses), so
-#: each vector lane meets the same leg in every group and reads that leg's
-#: constants from a ``LANES * n_legs`` table by unit-stride loads. 8 doubles
-#: fill a 512-bit vector and two 256-bit ones.
-LANES = 8
+#: Poses per lane group: the batch kernels run over the flat ``(M * n_legs)``
+#: feet in groups of ``LANES * n_legs``, so each vector lane meets the same leg
+#: in every group and reads that leg's constants from a ``LANES * n_legs``
+#: table by unit-stride loads. A multiple of 8 (doubles in a 512-bit vector);
+#: 64 measured fastest of 8, 32, 64 and 128 for the two-loop inverse solve
+#: (by thread CPU time on the shared 2-core Xeon: 55, 46, 41-44, 47 ns per pose).
+LANES = 64
 
 #: Vector width the batch kernels ask LLVM for, bits (``prefer-vector-width``).
 #: LLVM's default on AVX-512 CPUs is 256; the inverse loop is long enough that

@@ -7,8 +7,11 @@ code, its loads and stores are unit-stride runs of interleaved triples (split
 by permutes, no gathers), and each foot's leg constants come from a table of
 the packed parameters repeated :data:`LANES` times (:func:`_lane_params`), read
 at the foot's place in its group, so every lane reads its own leg's constants
-by unit-stride loads. A C-contiguous batch is read in place; a strided one is
-copied a group at a time into a small scratch first. Each kernel comes as a
+by unit-stride loads. The inverse solve runs as two loops over a group (the
+reach and the atan2 arguments into a small scratch, then the angles and the
+limits): each body is short enough that more of its iterations overlap. A
+C-contiguous batch is read in place; a strided one is copied a group at a
+time into a small scratch first. Each kernel comes as a
 serial kernel (one control cycle, small batches) and a ``*_parallel`` kernel
 that splits the groups over Numba's threads; both run the same group code, so
 they give bit-identical results.
@@ -27,24 +30,32 @@ from ._leg import (
     ik_constants,
     leg_plane,
     leg_to_body,
-    solve_leg_with,
+    solve_leg_angles,
+    solve_leg_reach,
     write_leg_points,
 )
-from ._vmath import ATAN2_CONSTANTS, SINCOS_MAX_ARG, opaque, prefer_vector_width, sincos
+from ._vmath import (
+    SINCOS_CONSTANTS,
+    SINCOS_MAX_ARG,
+    opaque,
+    prefer_vector_width,
+    sincos_with,
+)
 
 
 @njit(inline="always", **JIT)
-def _lane_params(p):
-    """Transpose the parameters, repeating each leg's column :data:`LANES` times.
+def _lane_params(p, n_poses):
+    """Transpose the parameters, repeating each leg's column for a group of poses.
 
-    ``_lane_params(p).T[j]`` is the row of leg ``j % n_legs`` for ``j`` up to
-    ``LANES * n_legs``, so the leg functions of :mod:`._leg` take it as ``p``
-    with the foot's place in its group as ``leg``.
+    ``_lane_params(p, n_poses).T[j]`` is the row of leg ``j % n_legs`` for
+    ``j`` up to ``min(LANES, n_poses) * n_legs``, so the leg functions of
+    :mod:`._leg` take it as ``p`` with the foot's place in its group as ``leg``.
     """
     n = p.shape[0]
-    table = np.empty((p.shape[1], LANES * n))
+    width = min(LANES, n_poses) * n
+    table = np.empty((p.shape[1], width))
     for col in range(p.shape[1]):
-        for j in range(LANES * n):
+        for j in range(width):
             table[col, j] = p[j % n, col]
     return table
 
@@ -84,13 +95,39 @@ def _chunk(chunk, n_chunks, n_groups):
     return chunk * n_groups // n_chunks, (chunk + 1) * n_groups // n_chunks
 
 
+#: Scratch rows between the two halves of the solve (:func:`._leg.solve_leg_reach`).
+_HALF_ROWS = 7
+
+
 @njit(inline="always", **JIT)
-def _solve_group(src, lane_p, atan2_k, dst, ok, m):
-    """Inverse solve of the ``m`` feet of ``src`` into ``dst`` and ``ok`` (flat)."""
+def _reach_group(src, lane_p, rows, m):
+    """First half of the solve of the ``m`` feet of ``src`` into the scratch ``rows``."""
     for j in range(m):
-        theta, phi, alpha, good = solve_leg_with(
-            src[3 * j], src[3 * j + 1], src[3 * j + 2], ik_constants(lane_p, j), atan2_k
+        theta, sin_both, cos_alpha, re, im, guess, reach = solve_leg_reach(
+            src[3 * j], src[3 * j + 1], src[3 * j + 2], ik_constants(lane_p, j)
         )
+        rows[0, j] = theta
+        rows[1, j] = sin_both
+        rows[2, j] = cos_alpha
+        rows[3, j] = re
+        rows[4, j] = im
+        rows[5, j] = guess
+        rows[6, j] = 1.0 if reach else 0.0
+
+
+@njit(inline="always", **JIT)
+def _angles(rows, lane_p, j):
+    """Second half of the solve of foot ``j`` of the group from the scratch ``rows``."""
+    return solve_leg_angles(rows[0, j], rows[1, j], rows[2, j], rows[3, j], rows[4, j],
+                            rows[5, j], rows[6, j] != 0.0, ik_constants(lane_p, j))
+
+
+@njit(inline="always", **JIT)
+def _solve_group(src, lane_p, rows, dst, ok, m):
+    """Inverse solve of the ``m`` feet of ``src`` into ``dst`` and ``ok`` (flat)."""
+    _reach_group(src, lane_p, rows, m)
+    for j in range(m):
+        theta, phi, alpha, good = _angles(rows, lane_p, j)
         dst[3 * j] = theta if good else math.nan
         dst[3 * j + 1] = phi if good else math.nan
         dst[3 * j + 2] = alpha if good else math.nan
@@ -98,48 +135,46 @@ def _solve_group(src, lane_p, atan2_k, dst, ok, m):
 
 
 @njit(inline="always", **JIT)
-def _check_group(src, lane_p, atan2_k, ok, m):
+def _check_group(src, lane_p, rows, ok, m):
     """Write the ``ok`` of :func:`_solve_group` alone."""
+    _reach_group(src, lane_p, rows, m)
     for j in range(m):
-        ok[j] = solve_leg_with(
-            src[3 * j], src[3 * j + 1], src[3 * j + 2], ik_constants(lane_p, j), atan2_k
-        )[3]
+        ok[j] = _angles(rows, lane_p, j)[3]
 
 
 @njit(inline="always", **JIT)
 def _inverse_groups(feet, p, angles, ok, first, last):
     prefer_vector_width()
-    lane_p = _lane_params(p).T
-    atan2_k = opaque(ATAN2_CONSTANTS)
+    lane_p = _lane_params(p, feet.shape[0]).T
     n = feet.shape[1]
     scratch = np.empty(LANES * n * 3)
+    rows = np.empty((_HALF_ROWS, lane_p.shape[0]))
     dst = angles.reshape(angles.size)
     good = ok.reshape(ok.size)
     for group in range(first, last):
         k0 = group * LANES
         count = min(LANES, feet.shape[0] - k0)
         f0 = k0 * n
-        _solve_group(_group(feet, k0, count, scratch), lane_p, atan2_k, dst[3 * f0:], good[f0:],
+        _solve_group(_group(feet, k0, count, scratch), lane_p, rows, dst[3 * f0:], good[f0:],
                      count * n)
 
 
 @njit(inline="always", **JIT)
 def _workspace_groups(feet, p, ok, first, last):
     prefer_vector_width()
-    lane_p = _lane_params(p).T
-    atan2_k = opaque(ATAN2_CONSTANTS)
+    lane_p = _lane_params(p, feet.shape[0]).T
     n = feet.shape[1]
     scratch = np.empty(LANES * n * 3)
+    rows = np.empty((_HALF_ROWS, lane_p.shape[0]))
     good = ok.reshape(ok.size)
     for group in range(first, last):
         k0 = group * LANES
         count = min(LANES, feet.shape[0] - k0)
-        _check_group(_group(feet, k0, count, scratch), lane_p, atan2_k, good[k0 * n:],
-                     count * n)
+        _check_group(_group(feet, k0, count, scratch), lane_p, rows, good[k0 * n:], count * n)
 
 
 @njit(inline="always", **JIT)
-def _forward_group(src, lane_p, dst, m):
+def _forward_group(src, lane_p, sincos_k, dst, m):
     """Write the feet of the ``m`` angle triples of ``src`` into ``dst`` (flat).
 
     Returns the count of angles beyond :data:`SINCOS_MAX_ARG`, whose feet are
@@ -150,9 +185,9 @@ def _forward_group(src, lane_p, dst, m):
     for j in range(m):
         theta, phi, alpha = float(src[3 * j]), float(src[3 * j + 1]), float(src[3 * j + 2])
         tibia = alpha - phi
-        sin_theta, cos_theta = sincos(theta)
-        sin_phi, cos_phi = sincos(phi)
-        sin_tibia, cos_tibia = sincos(tibia)
+        sin_theta, cos_theta = sincos_with(theta, sincos_k)
+        sin_phi, cos_phi = sincos_with(phi, sincos_k)
+        sin_tibia, cos_tibia = sincos_with(tibia, sincos_k)
         _, _, _, foot_r, foot_z = leg_plane(sin_phi, cos_phi, sin_tibia, cos_tibia, lane_p, j)
         dst[3 * j], dst[3 * j + 1], dst[3 * j + 2] = leg_to_body(
             sin_theta, cos_theta, foot_r, foot_z, lane_p, j
@@ -166,7 +201,8 @@ def _forward_group(src, lane_p, dst, m):
 @njit(inline="always", **JIT)
 def _forward_groups(angles, p, feet, first, last):
     prefer_vector_width()
-    lane_p = _lane_params(p).T
+    lane_p = _lane_params(p, angles.shape[0]).T
+    sincos_k = opaque(SINCOS_CONSTANTS)
     n = angles.shape[1]
     scratch = np.empty(LANES * n * 3)
     dst = feet.reshape(feet.size)
@@ -175,7 +211,7 @@ def _forward_groups(angles, p, feet, first, last):
         count = min(LANES, angles.shape[0] - k0)
         src = _group(angles, k0, count, scratch)
         out = dst[3 * k0 * n:]
-        if _forward_group(src, lane_p, out, count * n):  # beyond the vector range: libm, rare
+        if _forward_group(src, lane_p, sincos_k, out, count * n):  # beyond sincos: libm, rare
             for j in range(count * n):
                 theta, phi, alpha = src[3 * j], src[3 * j + 1], src[3 * j + 2]
                 if beyond_sincos(theta, phi, alpha):

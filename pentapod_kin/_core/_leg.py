@@ -21,7 +21,7 @@ from ._params import (
     PARAM_LIMITS,
     PARAM_SIN,
 )
-from ._vmath import ATAN2_CONSTANTS, SINCOS_MAX_ARG, atan2_with, sincos
+from ._vmath import SINCOS_MAX_ARG, atan2, sincos
 
 _PI_4 = 0.25 * math.pi
 _3PI_4 = 0.75 * math.pi
@@ -64,17 +64,9 @@ def ik_constants(p, leg):
 
 @njit(inline="always", **JIT)
 def solve_leg(px, py, pz, k):
-    """:func:`solve_leg_with` the constants of :func:`._vmath.atan2` as they are."""
-    return solve_leg_with(px, py, pz, k, ATAN2_CONSTANTS)
-
-
-@njit(inline="always", **JIT)
-def solve_leg_with(px, py, pz, k, atan2_k):
     """Equations 1-12 (repaired) for one foot in the body frame, branch-free.
 
-    ``k`` is :func:`ik_constants` of the leg, ``atan2_k`` the constants of
-    :func:`._vmath.atan2_with` (the batch kernels pass them through
-    :func:`._vmath.opaque`). Returns ``theta, phi, alpha, ok``;
+    ``k`` is :func:`ik_constants` of the leg. Returns ``theta, phi, alpha, ok``;
     ``ok`` is False when the foot is out of reach, non-finite or needs a joint
     outside its limits (the angles are then meaningless, the callers write NaN).
 
@@ -90,13 +82,27 @@ def solve_leg_with(px, py, pz, k, atan2_k):
     between the atan2s was measured slower: the loop is bound by its other
     arithmetic, not by the divider.
     """
+    theta, sin_both, cos_alpha, re, im, guess, reach = solve_leg_reach(px, py, pz, k)
+    return solve_leg_angles(theta, sin_both, cos_alpha, re, im, guess, reach, k)
+
+
+@njit(inline="always", **JIT)
+def solve_leg_reach(px, py, pz, k):
+    """First half of :func:`solve_leg`: eq. 1, the reach and the atan2 arguments.
+
+    Returns ``theta``, the sine (times 2BC) and cosine of ``alpha``, the real
+    and imaginary parts of the complex product whose argument is ``c + e``,
+    the quadrant guess that unwraps it, and whether the foot is in reach. The
+    batch kernels run the halves as two loops (a shorter loop body keeps more
+    iterations in flight).
+    """
     hx, hy, hz, cg, sg, a, bc_sum, bc_diff, bmc2, bpc2, lim_cos_alpha, lim_cos_c2 = k[:12]
     dx = float(px) - hx
     dy = float(py) - hy
     # body frame -> leg frame (eq. 13 with -gamma)
     x = cg * dx + sg * dy
     y = cg * dy - sg * dx
-    theta = atan2_with(x, y, atan2_k)  # eq. 1
+    theta = atan2(x, y)  # eq. 1
     ex = math.sqrt(x * x + y * y) - a  # eqs. 2, 5-7, signed
     ey = hz - float(pz)
     d2 = ex * ex + ey * ey
@@ -105,16 +111,22 @@ def solve_leg_with(px, py, pz, k, atan2_k):
     heron = (d2 - bmc2) * (bpc2 - d2)
     sin_both = math.sqrt(heron if heron > 0.0 else 0.0)  # clamped on the boundary
     reach = abs(cos_alpha) <= lim_cos_alpha and cos_c * cos_c <= lim_cos_c2 * d2 and d2 > 0.0
-    alpha = atan2_with(sin_both, cos_alpha, atan2_k)  # eq. 4
     # c + e = arg((cos_c + i sin_c) (E_y + i E_x)), eqs. 10-11
     re = cos_c * ey - sin_both * ex
     im = cos_c * ex + sin_both * ey
-    c_plus_e = atan2_with(im, re, atan2_k)
     # c is in [0, pi] and e in (-pi, pi]: their quadrants put the sum within
     # pi/2 of this guess, which picks the 2 pi branch of the atan2
     guess = (_PI_4 if cos_c >= 0.0 else _3PI_4) + math.copysign(
         _PI_4 if ey >= 0.0 else _3PI_4, ex
     )
+    return theta, sin_both, cos_alpha, re, im, guess, reach
+
+
+@njit(inline="always", **JIT)
+def solve_leg_angles(theta, sin_both, cos_alpha, re, im, guess, reach, k):
+    """Second half of :func:`solve_leg`: eqs. 4, 10-12 and the joint limits."""
+    alpha = atan2(sin_both, cos_alpha)  # eq. 4
+    c_plus_e = atan2(im, re)
     c_plus_e += _2PI if guess - c_plus_e > math.pi else 0.0
     c_plus_e -= _2PI if guess - c_plus_e < -math.pi else 0.0
     phi = _3PI_2 - c_plus_e  # eq. 12

@@ -100,11 +100,6 @@ def _fmuladd(typingctx, a, b, c):
     return sig, codegen
 
 
-#: The constants of :func:`atan2`, in the order :func:`atan2_with` takes them.
-ATAN2_CONSTANTS = (_AT0, _AT1, _AT2, _AT3, _AT4, _AT5, _AT6, _AT7, _AT8, _AT9, _AT10,
-                   _TAN_PI_8, _PI, _PI_2, _PI_4)
-
-
 @njit(inline="always", **JIT)
 def atan2(y, x):
     """``math.atan2(y, x)`` within 2 ulp; NaN for NaN or two infinite arguments.
@@ -114,36 +109,30 @@ def atan2(y, x):
     polynomial only sees ``|t| <= tan(pi/8)``. Quadrant and sign follow by
     selects, signed zeros as libm.
     """
-    return atan2_with(y, x, ATAN2_CONSTANTS)
-
-
-@njit(inline="always", **JIT)
-def atan2_with(y, x, k):
-    """:func:`atan2` with its constants ``k`` (:data:`ATAN2_CONSTANTS`) passed in.
-
-    A loop that passes :func:`opaque` of them keeps them in registers or on
-    the stack instead of rebuilding each from the constant pool each time.
-    """
-    at0, at1, at2, at3, at4, at5, at6, at7, at8, at9, at10, tan_pi_8, pi, pi_2, pi_4 = k
     ax = abs(x)
     ay = abs(y)
     swap = ay > ax
     hi = ay if swap else ax
     lo = ax if swap else ay
-    big = lo > tan_pi_8 * hi
+    big = lo > _TAN_PI_8 * hi
     num = lo - hi if big else lo
     den = lo + hi if big else hi
     # atan2(+-0, +-0): 0 / 1 keeps the libm answers 0 and pi below
     t = num / (1.0 if hi == 0.0 else den)
     z = t * t
     w = z * z
-    odd = z * fma(w, fma(w, fma(w, fma(w, fma(w, at10, at8), at6), at4), at2), at0)
-    even = w * fma(w, fma(w, fma(w, fma(w, at9, at7), at5), at3), at1)
+    odd = z * fma(w, fma(w, fma(w, fma(w, fma(w, _AT10, _AT8), _AT6), _AT4), _AT2), _AT0)
+    even = w * fma(w, fma(w, fma(w, fma(w, _AT9, _AT7), _AT5), _AT3), _AT1)
     a = fma(-t, odd + even, t)
-    a = a + pi_4 if big else a
-    a = pi_2 - a if swap else a
-    a = pi - a if math.copysign(1.0, x) < 0.0 else a
+    a = a + _PI_4 if big else a
+    a = _PI_2 - a if swap else a
+    a = _PI - a if math.copysign(1.0, x) < 0.0 else a
     return math.copysign(a, y)
+
+
+#: The constants of :func:`sincos`, in the order :func:`sincos_with` takes them.
+SINCOS_CONSTANTS = (_S1, _S2, _S3, _S4, _S5, _S6, _C1, _C2, _C3, _C4, _C5, _C6,
+                    _PIO2_1, _PIO2_2, _PIO2_3, _TWO_OVER_PI)
 
 
 @njit(inline="always", **JIT)
@@ -153,11 +142,22 @@ def sincos(x):
     NaN gives NaN; a larger ``x``, inf included, gives a wrong answer, so
     callers check first and send those to libm.
     """
-    n = floor(x * _TWO_OVER_PI + 0.5)
-    r = ((x - n * _PIO2_1) - n * _PIO2_2) - n * _PIO2_3
+    return sincos_with(x, SINCOS_CONSTANTS)
+
+
+@njit(inline="always", **JIT)
+def sincos_with(x, k):
+    """:func:`sincos` with its constants ``k`` (:data:`SINCOS_CONSTANTS`) passed in.
+
+    A loop that passes :func:`opaque` of them keeps them in registers or on
+    the stack instead of rebuilding each from the constant pool each time.
+    """
+    s1, s2, s3, s4, s5, s6, c1, c2, c3, c4, c5, c6, pio2_1, pio2_2, pio2_3, two_over_pi = k
+    n = floor(x * two_over_pi + 0.5)
+    r = ((x - n * pio2_1) - n * pio2_2) - n * pio2_3
     z = r * r
-    s = fma(r * z, fma(z, fma(z, fma(z, fma(z, fma(z, _S6, _S5), _S4), _S3), _S2), _S1), r)
-    c = fma(z * z, fma(z, fma(z, fma(z, fma(z, fma(z, _C6, _C5), _C4), _C3), _C2), _C1),
+    s = fma(r * z, fma(z, fma(z, fma(z, fma(z, fma(z, s6, s5), s4), s3), s2), s1), r)
+    c = fma(z * z, fma(z, fma(z, fma(z, fma(z, fma(z, c6, c5), c4), c3), c2), c1),
             fma(-0.5, z, 1.0))
     # quadrant n mod 4 from the float n, without an integer conversion
     quadrant = n - 4.0 * floor(n * 0.25)
