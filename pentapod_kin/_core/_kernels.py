@@ -44,26 +44,42 @@ from ._vmath import (
 
 
 @njit(inline="always", **JIT)
-def _lane_params(p, n_poses):
+def _lane_params(p, n_poses, extra_rows):
     """Transpose the parameters, repeating each leg's column for a group of poses.
 
-    ``_lane_params(p, n_poses).T[j]`` is the row of leg ``j % n_legs`` for
+    ``_lane_params(p, n_poses, 0).T[j]`` is the row of leg ``j % n_legs`` for
     ``j`` up to ``min(LANES, n_poses) * n_legs``, so the leg functions of
     :mod:`._leg` take it as ``p`` with the foot's place in its group as ``leg``.
+    ``extra_rows`` more rows of the same width follow, uninitialised: the
+    kernel's scratch, in the same allocation.
     """
     n = p.shape[0]
-    width = min(LANES, n_poses) * n
-    table = np.empty((p.shape[1], width))
+    lanes = min(LANES, n_poses)
+    table = np.empty((p.shape[1] + extra_rows, lanes * n))
     for col in range(p.shape[1]):
-        for j in range(width):
-            table[col, j] = p[j % n, col]
+        for leg in range(n):
+            value = p[leg, col]
+            for lane in range(lanes):  # no j % n: an integer division per entry
+                table[col, lane * n + leg] = value
     return table
+
+
+def _group_scratch(a):
+    """Scratch for :func:`_group`: none (``a`` itself) for a C-contiguous ``a``."""
+    return np.empty(LANES * a.shape[1] * 3, dtype=a.dtype)
+
+
+@overload(_group_scratch, inline="always")
+def _group_scratch_jit(a):
+    if a.layout == "C":
+        return lambda a: a.reshape(a.size)
+    return lambda a: np.empty(LANES * a.shape[1] * 3, dtype=a.dtype)
 
 
 def _group(a, k0, count, scratch):
     """``a[k0:k0 + count]`` flattened: a view of a C-contiguous ``a``, else a copy.
 
-    The copy goes into ``scratch`` (at least ``count * n_legs * 3`` long).
+    The copy goes into ``scratch`` (:func:`_group_scratch` of ``a``).
     """
     return np.ascontiguousarray(a[k0:k0 + count]).reshape(-1)
 
@@ -145,10 +161,10 @@ def _check_group(src, lane_p, rows, ok, m):
 @njit(inline="always", **JIT)
 def _inverse_groups(feet, p, angles, ok, first, last):
     prefer_vector_width()
-    lane_p = _lane_params(p, feet.shape[0]).T
+    table = _lane_params(p, feet.shape[0], _HALF_ROWS)
+    lane_p, rows = table[: p.shape[1]].T, table[p.shape[1]:]
     n = feet.shape[1]
-    scratch = np.empty(LANES * n * 3)
-    rows = np.empty((_HALF_ROWS, lane_p.shape[0]))
+    scratch = _group_scratch(feet)
     dst = angles.reshape(angles.size)
     good = ok.reshape(ok.size)
     for group in range(first, last):
@@ -162,10 +178,10 @@ def _inverse_groups(feet, p, angles, ok, first, last):
 @njit(inline="always", **JIT)
 def _workspace_groups(feet, p, ok, first, last):
     prefer_vector_width()
-    lane_p = _lane_params(p, feet.shape[0]).T
+    table = _lane_params(p, feet.shape[0], _HALF_ROWS)
+    lane_p, rows = table[: p.shape[1]].T, table[p.shape[1]:]
     n = feet.shape[1]
-    scratch = np.empty(LANES * n * 3)
-    rows = np.empty((_HALF_ROWS, lane_p.shape[0]))
+    scratch = _group_scratch(feet)
     good = ok.reshape(ok.size)
     for group in range(first, last):
         k0 = group * LANES
@@ -201,10 +217,10 @@ def _forward_group(src, lane_p, sincos_k, dst, m):
 @njit(inline="always", **JIT)
 def _forward_groups(angles, p, feet, first, last):
     prefer_vector_width()
-    lane_p = _lane_params(p, angles.shape[0]).T
+    lane_p = _lane_params(p, angles.shape[0], 0).T
     sincos_k = opaque(SINCOS_CONSTANTS)
     n = angles.shape[1]
-    scratch = np.empty(LANES * n * 3)
+    scratch = _group_scratch(angles)
     dst = feet.reshape(feet.size)
     for group in range(first, last):
         k0 = group * LANES
