@@ -9,7 +9,7 @@ has as many packed divisions and square roots as its bound
 runtime and the libm fallback of ``forward``. The answer depends on the CPU,
 so this is a script, not a test. Run from the repository root::
 
-    /work/venv/bin/python bench/asm_check.py
+    python bench/asm_check.py
 """
 
 import re
