@@ -20,8 +20,12 @@ import numpy as np
 from numba import njit
 from numpy.typing import ArrayLike, NDArray
 
-from ._arrays import as_leg_batch, check_robot
-from ._core._boundary import boundary_distance_kernel, solve_foot
+from ._arrays import as_leg_batch, check_robot, is_pose_candidate
+from ._core._boundary import (
+    boundary_distance_kernel,
+    boundary_distance_pose_kernel,
+    solve_foot,
+)
 from ._core._config import JIT
 from ._core._frames import rotation_rows, to_body
 from ._core._params import PARAM_A, PARAM_B, PARAM_C, PARAM_HIP_X, PARAM_HIP_Y, PARAM_HIP_Z
@@ -76,6 +80,15 @@ def boundary_distance(robot: Robot, feet: ArrayLike, directions: ArrayLike) -> n
     >>> d.shape
     (5,)
     """
+    if is_pose_candidate(robot, feet) and is_pose_candidate(robot, directions):
+        # one pose: C-contiguous float64 only (TypeError otherwise), shapes checked inside
+        try:
+            out = np.empty(feet.shape[0])
+            if boundary_distance_pose_kernel(feet, directions, robot._params, SCAN_STEP,
+                                             TOLERANCE, out):
+                return out
+        except TypeError:
+            pass
     check_robot(robot)
     n = robot.n_legs
     f = as_leg_batch(feet, n, "feet")

@@ -23,10 +23,20 @@ PARALLEL_JIT: dict[str, Any] = {**JIT, "parallel": True}
 #: boundary and reachable. Beyond it the foot is out of reach.
 ACOS_CLAMP = 1e-12
 
-#: Poses de-interleaved into per-leg scratch at a time: the scratch (7 rows of
-#: float64) and the block's input and output stay in L1/L2.
-BLOCK = 128
+#: Poses per lane group: the batch kernels run over the flat ``(M * n_legs)``
+#: feet in groups of ``LANES * n_legs``, so each vector lane meets the same leg
+#: in every group and reads that leg's constants from a ``LANES * n_legs``
+#: table by unit-stride loads. A multiple of 8 (doubles in a 512-bit vector);
+#: 64 measured fastest of 8, 32, 64 and 128 for the two-loop inverse solve
+#: (by thread CPU time on the shared 2-core Xeon: 55, 46, 41-44, 47 ns per pose).
+LANES = 64
 
-#: Parallel kernels split their blocks into this many contiguous chunks (each
-#: with its own scratch), shared out among Numba's threads.
+#: Vector width the batch kernels ask LLVM for, bits (``prefer-vector-width``).
+#: LLVM's default on AVX-512 CPUs is 256; the inverse loop is long enough that
+#: twice the lanes per instruction pay. On CPUs without AVX-512 LLVM takes
+#: the widest it has.
+VECTOR_BITS = 512
+
+#: Parallel kernels split their lane groups into this many contiguous chunks,
+#: shared out among Numba's threads.
 PARALLEL_CHUNKS = 64

@@ -1,232 +1,287 @@
 """Batch kernels: one per job, each over ``(M, n_legs, 3)`` batches.
 
-The batch kernels work on blocks of :data:`BLOCK` poses: for each leg they copy
-the block's interleaved ``(M, n_legs, 3)`` values into contiguous per-leg
-scratch rows, run the branch-free leg equations over those rows with the leg's
-constants as scalars (this loop is the one that becomes packed SIMD code), and
-copy the results back. Each comes as a serial kernel (one control cycle, small
-batches) and a ``*_parallel`` kernel that splits the blocks over Numba's
-threads; both run the same block code, so they give bit-identical results.
+The batch kernels see a batch as its flat ``(M * n_legs)`` feet (or angle
+triples) and run the branch-free leg equations over them in groups of
+:data:`LANES` poses: the loop over a group is the one that becomes packed SIMD
+code, its loads and stores are unit-stride runs of interleaved triples (split
+by permutes, no gathers), and each foot's leg constants come from a table of
+the packed parameters repeated :data:`LANES` times (:func:`_lane_params`), read
+at the foot's place in its group, so every lane reads its own leg's constants
+by unit-stride loads. The inverse solve runs as two loops over a group (the
+reach and the atan2 arguments into a small scratch, then the angles and the
+limits): each body is short enough that more of its iterations overlap. A
+C-contiguous batch is read in place; a strided one is copied a group at a
+time into a small scratch first. Each kernel comes as a
+serial kernel (one control cycle, small batches) and a ``*_parallel`` kernel
+that splits the groups over Numba's threads; both run the same group code, so
+they give bit-identical results.
 """
 
 import math
 
 import numpy as np
-from numba import njit, prange, types
+from numba import njit, prange
+from numba.extending import overload
 
-from ._config import BLOCK, JIT, PARALLEL_CHUNKS, PARALLEL_JIT
-from ._leg import ik_constants, leg_plane, leg_to_body, solve_leg
-from ._vmath import SINCOS_MAX_ARG, sincos
-
-#: Scratch rows of a block: three inputs, three outputs of one leg.
-_SCRATCH_ROWS = 6
-
-
-@njit(inline="always", **JIT)
-def _scratch(n_poses):
-    """Scratch for blocks of up to ``n_poses`` poses (never larger than needed)."""
-    width = min(BLOCK, n_poses)
-    return np.empty((_SCRATCH_ROWS, width)), np.empty(width, dtype=np.bool_)
-
-
-@njit(inline="always", **JIT)
-def _n_blocks(n_poses):
-    return (n_poses + BLOCK - 1) // BLOCK
-
-
-@njit(inline="always", **JIT)
-def _chunk(chunk, n_chunks, n_blocks):
-    """Blocks ``[first, last)`` of chunk ``chunk`` out of ``n_chunks``."""
-    return chunk * n_blocks // n_chunks, (chunk + 1) * n_blocks // n_chunks
+from ._config import JIT, LANES, PARALLEL_CHUNKS, PARALLEL_JIT
+from ._leg import (
+    beyond_sincos,
+    foot_libm,
+    ik_constants,
+    leg_plane,
+    leg_to_body,
+    solve_leg_angles,
+    solve_leg_reach,
+    write_leg_points,
+)
+from ._vmath import (
+    SINCOS_CONSTANTS,
+    SINCOS_MAX_ARG,
+    opaque,
+    prefer_vector_width,
+    sincos_with,
+)
 
 
 @njit(inline="always", **JIT)
-def _load_leg(src, leg, k0, count, rows):
-    """Copy ``src[k0:k0 + count, leg, :]`` into ``rows[0:3, :count]``."""
-    for i in range(count):
-        rows[0, i] = src[k0 + i, leg, 0]
-        rows[1, i] = src[k0 + i, leg, 1]
-        rows[2, i] = src[k0 + i, leg, 2]
+def _lane_params(p, n_poses, extra_rows):
+    """Transpose the parameters, repeating each leg's column for a group of poses.
+
+    ``_lane_params(p, n_poses, 0).T[j]`` is the row of leg ``j % n_legs`` for
+    ``j`` up to ``min(LANES, n_poses) * n_legs``, so the leg functions of
+    :mod:`._leg` take it as ``p`` with the foot's place in its group as ``leg``.
+    ``extra_rows`` more rows of the same width follow, uninitialised: the
+    kernel's scratch, in the same allocation.
+    """
+    n = p.shape[0]
+    lanes = min(LANES, n_poses)
+    table = np.empty((p.shape[1] + extra_rows, lanes * n))
+    for col in range(p.shape[1]):
+        for leg in range(n):
+            value = p[leg, col]
+            for lane in range(lanes):  # no j % n: an integer division per entry
+                table[col, lane * n + leg] = value
+    return table
+
+
+def _group_scratch(a):
+    """Scratch for :func:`_group`: none (``a`` itself) for a C-contiguous ``a``."""
+    return np.empty(LANES * a.shape[1] * 3, dtype=a.dtype)
+
+
+@overload(_group_scratch, inline="always")
+def _group_scratch_jit(a):
+    if a.layout == "C":
+        return lambda a: a.reshape(a.size)
+    return lambda a: np.empty(LANES * a.shape[1] * 3, dtype=a.dtype)
+
+
+def _group(a, k0, count, scratch):
+    """``a[k0:k0 + count]`` flattened: a view of a C-contiguous ``a``, else a copy.
+
+    The copy goes into ``scratch`` (:func:`_group_scratch` of ``a``).
+    """
+    return np.ascontiguousarray(a[k0:k0 + count]).reshape(-1)
+
+
+@overload(_group, jit_options={"inline": "always"})
+def _group_jit(a, k0, count, scratch):
+    if a.layout == "C":
+        return lambda a, k0, count, scratch: a[k0:k0 + count].reshape(count * a.shape[1] * 3)
+
+    def copy(a, k0, count, scratch):
+        n = a.shape[1]
+        for i in range(count):
+            for leg in range(n):
+                for c in range(3):
+                    scratch[(i * n + leg) * 3 + c] = a[k0 + i, leg, c]
+        return scratch[: count * n * 3]
+
+    return copy
 
 
 @njit(inline="always", **JIT)
-def _store_leg(rows, dst, leg, k0, count):
-    """Copy ``rows[3:6, :count]`` into ``dst[k0:k0 + count, leg, :]``."""
-    for i in range(count):
-        dst[k0 + i, leg, 0] = rows[3, i]
-        dst[k0 + i, leg, 1] = rows[4, i]
-        dst[k0 + i, leg, 2] = rows[5, i]
+def _n_groups(n_poses):
+    return (n_poses + LANES - 1) // LANES
 
 
 @njit(inline="always", **JIT)
-def _store_leg_mask(rows, good, dst, ok, leg, k0, count):
-    """:func:`_store_leg` and ``ok[k0:k0 + count, leg] = good[:count]`` in one pass."""
-    for i in range(count):
-        dst[k0 + i, leg, 0] = rows[3, i]
-        dst[k0 + i, leg, 1] = rows[4, i]
-        dst[k0 + i, leg, 2] = rows[5, i]
-        ok[k0 + i, leg] = good[i]
+def _chunk(chunk, n_chunks, n_groups):
+    """Return groups ``[first, last)`` of chunk ``chunk`` out of ``n_chunks``."""
+    return chunk * n_groups // n_chunks, (chunk + 1) * n_groups // n_chunks
+
+
+#: Scratch rows between the two halves of the solve (:func:`._leg.solve_leg_reach`).
+_HALF_ROWS = 7
 
 
 @njit(inline="always", **JIT)
-def _solve_rows(rows, good, count, k):
-    """Inverse solve of the feet in ``rows[0:3]`` into ``rows[3:6]`` and ``good``."""
-    xs, ys, zs = rows[0], rows[1], rows[2]
-    thetas, phis, alphas = rows[3], rows[4], rows[5]
-    for i in range(count):
-        theta, phi, alpha, ok = solve_leg(xs[i], ys[i], zs[i], k)
-        thetas[i] = theta if ok else math.nan
-        phis[i] = phi if ok else math.nan
-        alphas[i] = alpha if ok else math.nan
-        good[i] = ok
+def _reach_group(src, lane_p, rows, m):
+    """First half of the solve of the ``m`` feet of ``src`` into the scratch ``rows``."""
+    for j in range(m):
+        theta, sin_both, cos_alpha, re, im, guess, reach = solve_leg_reach(
+            src[3 * j], src[3 * j + 1], src[3 * j + 2], ik_constants(lane_p, j)
+        )
+        rows[0, j] = theta
+        rows[1, j] = sin_both
+        rows[2, j] = cos_alpha
+        rows[3, j] = re
+        rows[4, j] = im
+        rows[5, j] = guess
+        rows[6, j] = 1.0 if reach else 0.0
 
 
 @njit(inline="always", **JIT)
-def _inverse_blocks(feet, p, angles, ok, first, last):
-    rows, good = _scratch(feet.shape[0])
-    for block in range(first, last):
-        k0 = block * BLOCK
-        count = min(BLOCK, feet.shape[0] - k0)
-        for leg in range(feet.shape[1]):
-            _load_leg(feet, leg, k0, count, rows)
-            _solve_rows(rows, good, count, ik_constants(p, leg))
-            _store_leg_mask(rows, good, angles, ok, leg, k0, count)
+def _angles(rows, lane_p, j):
+    """Second half of the solve of foot ``j`` of the group from the scratch ``rows``."""
+    return solve_leg_angles(rows[0, j], rows[1, j], rows[2, j], rows[3, j], rows[4, j],
+                            rows[5, j], rows[6, j] != 0.0, ik_constants(lane_p, j))
 
 
 @njit(inline="always", **JIT)
-def _workspace_blocks(feet, p, ok, first, last):
-    rows, good = _scratch(feet.shape[0])
-    for block in range(first, last):
-        k0 = block * BLOCK
-        count = min(BLOCK, feet.shape[0] - k0)
-        for leg in range(feet.shape[1]):
-            _load_leg(feet, leg, k0, count, rows)
-            _solve_rows(rows, good, count, ik_constants(p, leg))
-            for i in range(count):
-                ok[k0 + i, leg] = good[i]
+def _solve_group(src, lane_p, rows, dst, ok, m):
+    """Inverse solve of the ``m`` feet of ``src`` into ``dst`` and ``ok`` (flat)."""
+    _reach_group(src, lane_p, rows, m)
+    for j in range(m):
+        theta, phi, alpha, good = _angles(rows, lane_p, j)
+        dst[3 * j] = theta if good else math.nan
+        dst[3 * j + 1] = phi if good else math.nan
+        dst[3 * j + 2] = alpha if good else math.nan
+        ok[j] = good
 
 
 @njit(inline="always", **JIT)
-def _foot_libm(theta, phi, alpha, p, leg):
-    """Foot in the body frame with libm's sin/cos (any argument size)."""
-    _, _, _, foot_r, foot_z = leg_plane(
-        math.sin(phi), math.cos(phi), math.sin(alpha - phi), math.cos(alpha - phi), p, leg
-    )
-    return leg_to_body(math.sin(theta), math.cos(theta), foot_r, foot_z, p, leg)
+def _check_group(src, lane_p, rows, ok, m):
+    """Write the ``ok`` of :func:`_solve_group` alone."""
+    _reach_group(src, lane_p, rows, m)
+    for j in range(m):
+        ok[j] = _angles(rows, lane_p, j)[3]
 
 
 @njit(inline="always", **JIT)
-def _forward_blocks(angles, p, feet, first, last):
-    rows, _ = _scratch(angles.shape[0])
-    thetas, phis, alphas = rows[0], rows[1], rows[2]
-    xs, ys, zs = rows[3], rows[4], rows[5]
-    for block in range(first, last):
-        k0 = block * BLOCK
-        count = min(BLOCK, angles.shape[0] - k0)
-        for leg in range(angles.shape[1]):
-            _load_leg(angles, leg, k0, count, rows)
-            huge = 0
-            for i in range(count):
-                theta, phi = float(thetas[i]), float(phis[i])
-                tibia = float(alphas[i]) - phi
-                sin_theta, cos_theta = sincos(theta)
-                sin_phi, cos_phi = sincos(phi)
-                sin_tibia, cos_tibia = sincos(tibia)
-                _, _, _, foot_r, foot_z = leg_plane(
-                    sin_phi, cos_phi, sin_tibia, cos_tibia, p, leg
-                )
-                xs[i], ys[i], zs[i] = leg_to_body(sin_theta, cos_theta, foot_r, foot_z, p, leg)
-                huge += (abs(theta) > SINCOS_MAX_ARG) | (abs(phi) > SINCOS_MAX_ARG) | (
-                    abs(tibia) > SINCOS_MAX_ARG
-                )
-            if huge:  # angles beyond the vector range reduction: libm, rare
-                for i in range(count):
-                    theta, phi, alpha = thetas[i], phis[i], alphas[i]
-                    if max(abs(theta), abs(phi), abs(alpha - phi)) > SINCOS_MAX_ARG:
-                        xs[i], ys[i], zs[i] = _foot_libm(theta, phi, alpha, p, leg)
-            _store_leg(rows, feet, leg, k0, count)
+def _inverse_groups(feet, p, angles, ok, first, last):
+    prefer_vector_width()
+    table = _lane_params(p, feet.shape[0], _HALF_ROWS)
+    lane_p, rows = table[: p.shape[1]].T, table[p.shape[1]:]
+    n = feet.shape[1]
+    scratch = _group_scratch(feet)
+    dst = angles.reshape(angles.size)
+    good = ok.reshape(ok.size)
+    for group in range(first, last):
+        k0 = group * LANES
+        count = min(LANES, feet.shape[0] - k0)
+        f0 = k0 * n
+        _solve_group(_group(feet, k0, count, scratch), lane_p, rows, dst[3 * f0:], good[f0:],
+                     count * n)
+
+
+@njit(inline="always", **JIT)
+def _workspace_groups(feet, p, ok, first, last):
+    prefer_vector_width()
+    table = _lane_params(p, feet.shape[0], _HALF_ROWS)
+    lane_p, rows = table[: p.shape[1]].T, table[p.shape[1]:]
+    n = feet.shape[1]
+    scratch = _group_scratch(feet)
+    good = ok.reshape(ok.size)
+    for group in range(first, last):
+        k0 = group * LANES
+        count = min(LANES, feet.shape[0] - k0)
+        _check_group(_group(feet, k0, count, scratch), lane_p, rows, good[k0 * n:], count * n)
+
+
+@njit(inline="always", **JIT)
+def _forward_group(src, lane_p, sincos_k, dst, m):
+    """Write the feet of the ``m`` angle triples of ``src`` into ``dst`` (flat).
+
+    Returns the count of angles beyond :data:`SINCOS_MAX_ARG`, whose feet are
+    left wrong. The body is :func:`._leg.foot` written out: called through it,
+    this loop does not vectorise.
+    """
+    huge = 0
+    for j in range(m):
+        theta, phi, alpha = float(src[3 * j]), float(src[3 * j + 1]), float(src[3 * j + 2])
+        tibia = alpha - phi
+        sin_theta, cos_theta = sincos_with(theta, sincos_k)
+        sin_phi, cos_phi = sincos_with(phi, sincos_k)
+        sin_tibia, cos_tibia = sincos_with(tibia, sincos_k)
+        _, _, _, foot_r, foot_z = leg_plane(sin_phi, cos_phi, sin_tibia, cos_tibia, lane_p, j)
+        dst[3 * j], dst[3 * j + 1], dst[3 * j + 2] = leg_to_body(
+            sin_theta, cos_theta, foot_r, foot_z, lane_p, j
+        )
+        huge += (abs(theta) > SINCOS_MAX_ARG) | (abs(phi) > SINCOS_MAX_ARG) | (
+            abs(tibia) > SINCOS_MAX_ARG
+        )
+    return huge
+
+
+@njit(inline="always", **JIT)
+def _forward_groups(angles, p, feet, first, last):
+    prefer_vector_width()
+    lane_p = _lane_params(p, angles.shape[0], 0).T
+    sincos_k = opaque(SINCOS_CONSTANTS)
+    n = angles.shape[1]
+    scratch = _group_scratch(angles)
+    dst = feet.reshape(feet.size)
+    for group in range(first, last):
+        k0 = group * LANES
+        count = min(LANES, angles.shape[0] - k0)
+        src = _group(angles, k0, count, scratch)
+        out = dst[3 * k0 * n:]
+        if _forward_group(src, lane_p, sincos_k, out, count * n):  # beyond sincos: libm, rare
+            for j in range(count * n):
+                theta, phi, alpha = src[3 * j], src[3 * j + 1], src[3 * j + 2]
+                if beyond_sincos(theta, phi, alpha):
+                    out[3 * j], out[3 * j + 1], out[3 * j + 2] = foot_libm(
+                        theta, phi, alpha, p, j % n
+                    )
 
 
 @njit(**JIT)
 def inverse_kernel(feet, p, angles, ok):
     """Angles ``(M, n, 3)`` and mask ``(M, n)`` for feet ``(M, n, 3)``."""
-    _inverse_blocks(feet, p, angles, ok, 0, _n_blocks(feet.shape[0]))
+    _inverse_groups(feet, p, angles, ok, 0, _n_groups(feet.shape[0]))
 
 
 @njit(**PARALLEL_JIT)
 def inverse_kernel_parallel(feet, p, angles, ok):
     """:func:`inverse_kernel` on all threads."""
-    n_blocks = _n_blocks(feet.shape[0])
-    n_chunks = min(PARALLEL_CHUNKS, n_blocks)
+    n_groups = _n_groups(feet.shape[0])
+    n_chunks = min(PARALLEL_CHUNKS, n_groups)
     for chunk in prange(n_chunks):
-        first, last = _chunk(chunk, n_chunks, n_blocks)
-        _inverse_blocks(feet, p, angles, ok, first, last)
-
-
-_POSE = types.Array(types.float64, 2, "C")
-_POSE_READONLY = types.Array(types.float64, 2, "C", readonly=True)
-_MASK = types.Array(types.boolean, 1, "C")
-
-
-@njit(
-    [types.boolean(feet, _POSE_READONLY, _POSE, _MASK) for feet in (_POSE, _POSE_READONLY)],
-    **JIT,
-)
-def inverse_pose_kernel(feet, p, angles, ok):
-    """:func:`inverse_kernel` for one pose ``(n, 3)``: no blocks, no scratch.
-
-    Compiled only for C-contiguous float64 input, the robot's read-only
-    parameters and C-contiguous writeable outputs (anything else is a
-    TypeError). Returns False, writing nothing, unless ``feet`` is
-    ``(p.shape[0], 3)`` and the outputs fit it.
-    """
-    n = p.shape[0]
-    if not (
-        feet.shape[0] == n and feet.shape[1] == 3 and angles.shape[0] == n
-        and angles.shape[1] == 3 and ok.shape[0] == n
-    ):
-        return False
-    for leg in range(n):
-        theta, phi, alpha, good = solve_leg(
-            feet[leg, 0], feet[leg, 1], feet[leg, 2], ik_constants(p, leg)
-        )
-        angles[leg, 0] = theta if good else math.nan
-        angles[leg, 1] = phi if good else math.nan
-        angles[leg, 2] = alpha if good else math.nan
-        ok[leg] = good
-    return True
+        first, last = _chunk(chunk, n_chunks, n_groups)
+        _inverse_groups(feet, p, angles, ok, first, last)
 
 
 @njit(**JIT)
 def workspace_kernel(feet, p, ok):
     """Mask ``(M, n)``: the ``ok`` of :func:`inverse_kernel`, without angles."""
-    _workspace_blocks(feet, p, ok, 0, _n_blocks(feet.shape[0]))
+    _workspace_groups(feet, p, ok, 0, _n_groups(feet.shape[0]))
 
 
 @njit(**PARALLEL_JIT)
 def workspace_kernel_parallel(feet, p, ok):
     """:func:`workspace_kernel` on all threads."""
-    n_blocks = _n_blocks(feet.shape[0])
-    n_chunks = min(PARALLEL_CHUNKS, n_blocks)
+    n_groups = _n_groups(feet.shape[0])
+    n_chunks = min(PARALLEL_CHUNKS, n_groups)
     for chunk in prange(n_chunks):
-        first, last = _chunk(chunk, n_chunks, n_blocks)
-        _workspace_blocks(feet, p, ok, first, last)
+        first, last = _chunk(chunk, n_chunks, n_groups)
+        _workspace_groups(feet, p, ok, first, last)
 
 
 @njit(**JIT)
 def forward_kernel(angles, p, feet):
     """Feet ``(M, n, 3)`` in the body frame for angles ``(M, n, 3)``."""
-    _forward_blocks(angles, p, feet, 0, _n_blocks(angles.shape[0]))
+    _forward_groups(angles, p, feet, 0, _n_groups(angles.shape[0]))
 
 
 @njit(**PARALLEL_JIT)
 def forward_kernel_parallel(angles, p, feet):
     """:func:`forward_kernel` on all threads."""
-    n_blocks = _n_blocks(angles.shape[0])
-    n_chunks = min(PARALLEL_CHUNKS, n_blocks)
+    n_groups = _n_groups(angles.shape[0])
+    n_chunks = min(PARALLEL_CHUNKS, n_groups)
     for chunk in prange(n_chunks):
-        first, last = _chunk(chunk, n_chunks, n_blocks)
-        _forward_blocks(angles, p, feet, first, last)
+        first, last = _chunk(chunk, n_chunks, n_groups)
+        _forward_groups(angles, p, feet, first, last)
 
 
 @njit(**JIT)
@@ -234,20 +289,5 @@ def leg_points_kernel(angles, p, points):
     """Hip, femur joint, knee and foot ``(M, n, 4, 3)`` for angles ``(M, n, 3)``."""
     for k in range(angles.shape[0]):
         for leg in range(angles.shape[1]):
-            theta, phi, alpha = angles[k, leg, 0], angles[k, leg, 1], angles[k, leg, 2]
-            coxa_r, knee_r, knee_z, foot_r, foot_z = leg_plane(
-                math.sin(phi), math.cos(phi), math.sin(alpha - phi), math.cos(alpha - phi), p, leg
-            )
-            # the hip is known even when the angles are NaN
-            x, y, z = leg_to_body(0.0, 1.0, 0.0, 0.0, p, leg)
-            points[k, leg, 0, 0] = x
-            points[k, leg, 0, 1] = y
-            points[k, leg, 0, 2] = z
-            radial = (coxa_r, knee_r, foot_r)
-            height = (0.0, knee_z, foot_z)
-            sin_theta, cos_theta = math.sin(theta), math.cos(theta)
-            for j in range(1, 4):
-                x, y, z = leg_to_body(sin_theta, cos_theta, radial[j - 1], height[j - 1], p, leg)
-                points[k, leg, j, 0] = x
-                points[k, leg, j, 1] = y
-                points[k, leg, j, 2] = z
+            write_leg_points(points[k, leg], angles[k, leg, 0], angles[k, leg, 1],
+                             angles[k, leg, 2], p, leg)

@@ -21,7 +21,7 @@ from ._params import (
     PARAM_LIMITS,
     PARAM_SIN,
 )
-from ._vmath import atan2
+from ._vmath import SINCOS_MAX_ARG, atan2, sincos
 
 _PI_4 = 0.25 * math.pi
 _3PI_4 = 0.75 * math.pi
@@ -82,6 +82,20 @@ def solve_leg(px, py, pz, k):
     between the atan2s was measured slower: the loop is bound by its other
     arithmetic, not by the divider.
     """
+    theta, sin_both, cos_alpha, re, im, guess, reach = solve_leg_reach(px, py, pz, k)
+    return solve_leg_angles(theta, sin_both, cos_alpha, re, im, guess, reach, k)
+
+
+@njit(inline="always", **JIT)
+def solve_leg_reach(px, py, pz, k):
+    """First half of :func:`solve_leg`: eq. 1, the reach and the atan2 arguments.
+
+    Returns ``theta``, the sine (times 2BC) and cosine of ``alpha``, the real
+    and imaginary parts of the complex product whose argument is ``c + e``,
+    the quadrant guess that unwraps it, and whether the foot is in reach. The
+    batch kernels run the halves as two loops (a shorter loop body keeps more
+    iterations in flight).
+    """
     hx, hy, hz, cg, sg, a, bc_sum, bc_diff, bmc2, bpc2, lim_cos_alpha, lim_cos_c2 = k[:12]
     dx = float(px) - hx
     dy = float(py) - hy
@@ -97,16 +111,22 @@ def solve_leg(px, py, pz, k):
     heron = (d2 - bmc2) * (bpc2 - d2)
     sin_both = math.sqrt(heron if heron > 0.0 else 0.0)  # clamped on the boundary
     reach = abs(cos_alpha) <= lim_cos_alpha and cos_c * cos_c <= lim_cos_c2 * d2 and d2 > 0.0
-    alpha = atan2(sin_both, cos_alpha)  # eq. 4
     # c + e = arg((cos_c + i sin_c) (E_y + i E_x)), eqs. 10-11
     re = cos_c * ey - sin_both * ex
     im = cos_c * ex + sin_both * ey
-    c_plus_e = atan2(im, re)
     # c is in [0, pi] and e in (-pi, pi]: their quadrants put the sum within
     # pi/2 of this guess, which picks the 2 pi branch of the atan2
     guess = (_PI_4 if cos_c >= 0.0 else _3PI_4) + math.copysign(
         _PI_4 if ey >= 0.0 else _3PI_4, ex
     )
+    return theta, sin_both, cos_alpha, re, im, guess, reach
+
+
+@njit(inline="always", **JIT)
+def solve_leg_angles(theta, sin_both, cos_alpha, re, im, guess, reach, k):
+    """Second half of :func:`solve_leg`: eqs. 4, 10-12 and the joint limits."""
+    alpha = atan2(sin_both, cos_alpha)  # eq. 4
+    c_plus_e = atan2(im, re)
     c_plus_e += _2PI if guess - c_plus_e > math.pi else 0.0
     c_plus_e -= _2PI if guess - c_plus_e < -math.pi else 0.0
     phi = _3PI_2 - c_plus_e  # eq. 12
@@ -154,3 +174,52 @@ def leg_to_body(sin_theta, cos_theta, radial, height, p, leg):
         float(p[leg, PARAM_HIP_Y]) + sg * lx + cg * ly,
         float(p[leg, PARAM_HIP_Z]) + height + 0.0 * sin_theta,
     )
+
+
+@njit(inline="always", **JIT)
+def beyond_sincos(theta, phi, alpha):
+    """Whether an angle of :func:`foot` is beyond the range of the vector ``sincos``."""
+    return (abs(theta) > SINCOS_MAX_ARG) | (abs(phi) > SINCOS_MAX_ARG) | (
+        abs(alpha - phi) > SINCOS_MAX_ARG
+    )
+
+
+@njit(inline="always", **JIT)
+def foot(theta, phi, alpha, p, leg):
+    """Foot in the body frame with the vector ``sincos`` (wrong if :func:`beyond_sincos`)."""
+    tibia = alpha - phi
+    sin_theta, cos_theta = sincos(theta)
+    sin_phi, cos_phi = sincos(phi)
+    sin_tibia, cos_tibia = sincos(tibia)
+    _, _, _, foot_r, foot_z = leg_plane(sin_phi, cos_phi, sin_tibia, cos_tibia, p, leg)
+    return leg_to_body(sin_theta, cos_theta, foot_r, foot_z, p, leg)
+
+
+@njit(inline="always", **JIT)
+def foot_libm(theta, phi, alpha, p, leg):
+    """Foot in the body frame with libm's sin/cos (any argument size)."""
+    _, _, _, foot_r, foot_z = leg_plane(
+        math.sin(phi), math.cos(phi), math.sin(alpha - phi), math.cos(alpha - phi), p, leg
+    )
+    return leg_to_body(math.sin(theta), math.cos(theta), foot_r, foot_z, p, leg)
+
+
+@njit(inline="always", **JIT)
+def write_leg_points(points, theta, phi, alpha, p, leg):
+    """Write hip, femur joint, knee and foot of ``leg`` into ``points`` ``(4, 3)`` (libm)."""
+    coxa_r, knee_r, knee_z, foot_r, foot_z = leg_plane(
+        math.sin(phi), math.cos(phi), math.sin(alpha - phi), math.cos(alpha - phi), p, leg
+    )
+    # the hip is known even when the angles are NaN
+    x, y, z = leg_to_body(0.0, 1.0, 0.0, 0.0, p, leg)
+    points[0, 0] = x
+    points[0, 1] = y
+    points[0, 2] = z
+    radial = (coxa_r, knee_r, foot_r)
+    height = (0.0, knee_z, foot_z)
+    sin_theta, cos_theta = math.sin(theta), math.cos(theta)
+    for j in range(1, 4):
+        x, y, z = leg_to_body(sin_theta, cos_theta, radial[j - 1], height[j - 1], p, leg)
+        points[j, 0] = x
+        points[j, 1] = y
+        points[j, 2] = z

@@ -14,7 +14,7 @@ from llvmlite import ir
 from numba import njit, types
 from numba.extending import intrinsic, overload
 
-from ._config import JIT
+from ._config import JIT, VECTOR_BITS
 
 #: atan(x) = x - x * P(x**2) on |x| <= 0.4375, fdlibm ``s_atan.c`` (< 1 ulp).
 _AT0 = 3.33333333333329318027e-01
@@ -130,6 +130,11 @@ def atan2(y, x):
     return math.copysign(a, y)
 
 
+#: The constants of :func:`sincos`, in the order :func:`sincos_with` takes them.
+SINCOS_CONSTANTS = (_S1, _S2, _S3, _S4, _S5, _S6, _C1, _C2, _C3, _C4, _C5, _C6,
+                    _PIO2_1, _PIO2_2, _PIO2_3, _TWO_OVER_PI)
+
+
 @njit(inline="always", **JIT)
 def sincos(x):
     """Return ``(sin(x), cos(x))`` for |x| <= SINCOS_MAX_ARG, within 2 ulp.
@@ -137,11 +142,22 @@ def sincos(x):
     NaN gives NaN; a larger ``x``, inf included, gives a wrong answer, so
     callers check first and send those to libm.
     """
-    n = floor(x * _TWO_OVER_PI + 0.5)
-    r = ((x - n * _PIO2_1) - n * _PIO2_2) - n * _PIO2_3
+    return sincos_with(x, SINCOS_CONSTANTS)
+
+
+@njit(inline="always", **JIT)
+def sincos_with(x, k):
+    """:func:`sincos` with its constants ``k`` (:data:`SINCOS_CONSTANTS`) passed in.
+
+    A loop that passes :func:`opaque` of them keeps them in registers or on
+    the stack instead of rebuilding each from the constant pool each time.
+    """
+    s1, s2, s3, s4, s5, s6, c1, c2, c3, c4, c5, c6, pio2_1, pio2_2, pio2_3, two_over_pi = k
+    n = floor(x * two_over_pi + 0.5)
+    r = ((x - n * pio2_1) - n * pio2_2) - n * pio2_3
     z = r * r
-    s = fma(r * z, fma(z, fma(z, fma(z, fma(z, fma(z, _S6, _S5), _S4), _S3), _S2), _S1), r)
-    c = fma(z * z, fma(z, fma(z, fma(z, fma(z, fma(z, _C6, _C5), _C4), _C3), _C2), _C1),
+    s = fma(r * z, fma(z, fma(z, fma(z, fma(z, fma(z, s6, s5), s4), s3), s2), s1), r)
+    c = fma(z * z, fma(z, fma(z, fma(z, fma(z, fma(z, c6, c5), c4), c3), c2), c1),
             fma(-0.5, z, 1.0))
     # quadrant n mod 4 from the float n, without an integer conversion
     quadrant = n - 4.0 * floor(n * 0.25)
@@ -151,3 +167,57 @@ def sincos(x):
     sin_x = -sin_x if quadrant >= 2.0 else sin_x
     cos_x = -cos_x if quadrant == 1.0 or quadrant == 2.0 else cos_x
     return sin_x, cos_x
+
+
+def prefer_vector_width():
+    """Ask LLVM to vectorise the calling kernel with :data:`VECTOR_BITS`-bit vectors.
+
+    Compiled, it sets the ``prefer-vector-width`` attribute of the LLVM
+    function it is lowered into (the kernel, as the helpers it sits in are
+    inlined); llvmlite knows only a fixed list of attribute names, so the
+    string attribute goes into its set directly. From Python it does nothing.
+    """
+
+
+@overload(prefer_vector_width, inline="always")
+def _prefer_vector_width_jit():
+    return lambda: _set_vector_width()
+
+
+@intrinsic
+def _set_vector_width(typingctx):
+    def codegen(context, builder, signature, args):
+        set.add(builder.function.attributes, f'"prefer-vector-width"="{VECTOR_BITS}"')
+        return context.get_dummy_value()
+
+    return types.none(), codegen
+
+
+def opaque(values):
+    """Return ``values`` (a tuple of floats), hidden from the optimiser when compiled.
+
+    Each passes through an empty inline ``asm``, so LLVM cannot rebuild it from
+    the constant pool inside a loop (a 64-bit address load and a broadcast,
+    each time it runs out of registers) and keeps it in a register or a stack
+    slot that the arithmetic reads directly. The values are unchanged.
+    """
+    return values
+
+
+@overload(opaque, inline="always")
+def _opaque_jit(values):
+    return lambda values: _opaque(values)
+
+
+@intrinsic
+def _opaque(typingctx, values):
+    def codegen(context, builder, signature, args):
+        double = ir.DoubleType()
+        hide = ir.FunctionType(double, [double])
+        out = args[0]
+        for i in range(len(signature.args[0])):
+            value = builder.asm(hide, "", "=x,0", [builder.extract_value(out, i)], False)
+            out = builder.insert_value(out, value, i)
+        return out
+
+    return values(values), codegen
