@@ -9,7 +9,7 @@ what they received when it is malformed, and hand the kernels 3-D views
 from __future__ import annotations
 
 from collections.abc import Iterator
-from typing import Any
+from typing import Any, TypeGuard
 
 import numpy as np
 
@@ -113,7 +113,7 @@ def check_out(out: Any, shape: tuple[int, ...], dtype: np.dtype, name: str) -> n
 
 
 
-def is_pose_candidate(robot: Any, value: object) -> bool:
+def is_pose_candidate(value: object, robot: Any) -> TypeGuard[np.ndarray]:
     """Whether ``value`` may be one float64 pose for the single-pose fast path.
 
     A cheap pre-filter: exact types, 2-D, native float64 (builtin dtypes are

@@ -132,7 +132,7 @@ def bound_calls(robot: Robot, poses: int) -> dict[tuple[str, str], dict[str, Cal
     src, dst, mask = feet.reshape(-1), out.reshape(-1), ok.reshape(-1)
     calls = {}
     for threads, par in (("1", ""), ("all", "_parallel")):
-        def run(module, name, *args, par=par):
+        def run(module: Any, name: str, *args: Any, par: str = par) -> Callable[[], Any]:
             return partial(getattr(module, name + par), *args)
         calls["inverse", threads] = {
             "kernel": run(k, "inverse_kernel", feet, p, out, ok),

@@ -93,7 +93,7 @@ def inverse(
     >>> bool(ok.all())
     True
     """
-    if is_pose_candidate(robot, feet):
+    if is_pose_candidate(feet, robot):
         # One control cycle. The kernel's signatures accept only C-contiguous
         # writeable float64/bool outputs (TypeError otherwise) and it checks the
         # shapes itself, so anything unusual falls through to the checked path,
@@ -156,7 +156,7 @@ def in_workspace(robot: Robot, feet: ArrayLike, out: BoolArray | None = None) ->
     TypeError, ValueError
         As :func:`inverse`.
     """
-    if is_pose_candidate(robot, feet):  # one control cycle, as in inverse
+    if is_pose_candidate(feet, robot):  # one control cycle, as in inverse
         try:
             ok = np.empty(feet.shape[0], dtype=np.bool_) if out is None else out
             if workspace_pose_kernel(feet, robot._params, ok):
@@ -198,7 +198,7 @@ def forward(robot: Robot, angles: ArrayLike,
     TypeError, ValueError
         As :func:`inverse`, for ``angles``.
     """
-    if is_pose_candidate(robot, angles):  # one control cycle, as in inverse
+    if is_pose_candidate(angles, robot):  # one control cycle, as in inverse
         try:
             feet = np.empty((angles.shape[0], 3)) if out is None else out
             if forward_pose_kernel(angles, robot._params, feet):
@@ -236,7 +236,7 @@ def leg_points(robot: Robot, angles: ArrayLike) -> FloatArray:
     TypeError, ValueError
         As :func:`forward`.
     """
-    if is_pose_candidate(robot, angles):  # one pose, as in inverse
+    if is_pose_candidate(angles, robot):  # one pose, as in inverse
         try:
             points = np.empty((angles.shape[0], 4, 3))
             if leg_points_pose_kernel(angles, robot._params, points):

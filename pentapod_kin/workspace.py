@@ -80,7 +80,7 @@ def boundary_distance(robot: Robot, feet: ArrayLike, directions: ArrayLike) -> n
     >>> d.shape
     (5,)
     """
-    if is_pose_candidate(robot, feet) and is_pose_candidate(robot, directions):
+    if is_pose_candidate(feet, robot) and is_pose_candidate(directions, robot):
         # one pose: C-contiguous float64 only (TypeError otherwise), shapes checked inside
         try:
             out = np.empty(feet.shape[0])

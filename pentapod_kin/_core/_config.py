@@ -37,6 +37,10 @@ LANES = 64
 #: the widest it has.
 VECTOR_BITS = 512
 
+#: Poses the posed kernels (``_posed.py``) de-interleave into per-leg scratch
+#: at a time: the scratch and the block's input and output stay in L1/L2.
+BLOCK = 128
+
 #: Parallel kernels split their lane groups into this many contiguous chunks,
 #: shared out among Numba's threads.
 PARALLEL_CHUNKS = 64
