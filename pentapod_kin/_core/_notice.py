@@ -19,8 +19,9 @@ from pathlib import Path
 from typing import TextIO
 
 HERE = Path(__file__).resolve().parent
-#: The kernel module whose cache entries stand for all of them.
-KERNELS = HERE / "_kernels.py"
+#: The kernel module whose cache entries stand for all of them (its one-pose
+#: inverse kernel has explicit signatures: import compiles it).
+KERNELS = HERE / "_pose.py"
 MESSAGE = ("pentapod_kin: compiling the Numba kernels as they are first used (after installing "
            "or updating: up to half a minute; they are cached for later runs) ...")
 
