@@ -77,7 +77,7 @@ numpydoc_xref_param_type = False
 intersphinx_mapping: dict[str, tuple[str, None]] = {}
 
 #: Examples run when the site is built (the rest are slow; they show pre-made figures).
-FAST_EXAMPLES = r"plot_(workspace|stride_capacity|servo_frame|gait|terrain|crawl|slippery)\.py$"
+FAST_EXAMPLES = r"plot_(workspace|stride_capacity|servo_frame|gait|terrain|crawl)\.py$"
 
 sphinx_gallery_conf = {
     "examples_dirs": str(ROOT / "examples"),
