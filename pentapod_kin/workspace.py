@@ -210,7 +210,7 @@ def pose_limits(robot: Robot, body_pose: ArrayLike, feet_world: ArrayLike,
 
     Returns
     -------
-    t : ndarray, shape (*batch,)
+    t : ndarray, shape ``batch``
         The largest ``t >= 0`` such that every foot stays reachable inside the
         joint limits (and the margin holds) for all ``s`` in ``[0, t]``, within
         1e-6 of the boundary and on its inside: 0 where the start pose is
