@@ -110,9 +110,9 @@ def inverse_posed(
 
     Returns
     -------
-    angles : ndarray, shape (*batch, n_legs, 3)
+    angles : ndarray, shape (batch..., n_legs, 3)
         ``(theta, phi, alpha)`` per leg, radians; NaN where ``ok`` is False.
-    ok : ndarray of bool, shape (*batch, n_legs)
+    ok : ndarray of bool, shape (batch..., n_legs)
         True where the foot is reachable from that body pose with every joint
         inside ``robot.joint_limits`` (inclusive). A NaN or inf pose or foot
         gives False.
@@ -175,12 +175,12 @@ def forward_posed(robot: Robot, body_pose: Any, angles: Any,
     angles : array-like, shape (..., n_legs, 3)
         ``(theta, phi, alpha)`` per leg, radians (limits are not checked). Its
         leading axes broadcast with ``body_pose``'s.
-    out : ndarray, shape (*batch, n_legs, 3), optional
+    out : ndarray, shape (batch..., n_legs, 3), optional
         C-contiguous array of the result dtype to write into.
 
     Returns
     -------
-    feet_world : ndarray, shape (*batch, n_legs, 3)
+    feet_world : ndarray, shape (batch..., n_legs, 3)
         ``p + R @ forward(robot, angles)``, metres; NaN for a leg with a NaN angle.
 
     Raises
