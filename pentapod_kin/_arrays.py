@@ -33,6 +33,29 @@ def _describe(value: Any) -> str:
     return f"{type(value).__name__} {value!r:.60}"
 
 
+def real_float_dtype(a: np.ndarray, name: str, received: str = "") -> np.ndarray:
+    """Apply the package's dtype rules to ``a``, naming it ``name`` in errors.
+
+    float32 and float64 are kept (native byte order), narrower floats become
+    float32, integers float64; anything else is a TypeError, ``received``
+    appended to its message.
+    """
+    kind = a.dtype.kind
+    if kind in "iu":
+        return a.astype(np.float64)
+    if kind != "f":
+        raise TypeError(f"{name} must be real numbers (float or int), got dtype {a.dtype}"
+                        f"{received}")
+    if a.dtype.itemsize > 8:
+        raise TypeError(f"{name} has dtype {a.dtype}; use float64 or float32 "
+                        "(wider floats would be silently downcast)")
+    if a.dtype.itemsize < 4:
+        return a.astype(np.float32)
+    if not a.dtype.isnative:
+        return a.astype(a.dtype.newbyteorder("="))
+    return a
+
+
 def as_leg_batch(value: Any, n_legs: int, name: str, width: int = 3) -> np.ndarray:
     """``value`` as a float array of shape ``(..., n_legs, width)``.
 
@@ -59,20 +82,7 @@ def as_leg_batch(value: Any, n_legs: int, name: str, width: int = 3) -> np.ndarr
         raise ValueError(f"{name} must be a rectangular numeric array of shape "
                          f"(..., {n_legs}, {width}); got ragged or mixed input "
                          f"{_describe(value)}") from exc
-    kind = a.dtype.kind
-    if kind in "iu":
-        a = a.astype(np.float64)
-    elif kind == "f":
-        if a.dtype.itemsize > 8:
-            raise TypeError(f"{name} has dtype {a.dtype}; use float64 or float32 "
-                            "(wider floats would be silently downcast)")
-        if a.dtype.itemsize < 4:
-            a = a.astype(np.float32)
-        elif not a.dtype.isnative:
-            a = a.astype(a.dtype.newbyteorder("="))
-    else:
-        raise TypeError(f"{name} must be real numbers (float or int), got dtype {a.dtype} "
-                        f"({_describe(value)})")
+    a = real_float_dtype(a, name, f" ({_describe(value)})")
     if a.ndim < 2 or a.shape[-2:] != (n_legs, width):
         raise ValueError(f"{name} must have shape (..., {n_legs}, {width}) for a robot with "
                          f"{n_legs} legs, got shape {a.shape}")

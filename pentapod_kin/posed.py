@@ -20,7 +20,7 @@ from typing import Any
 
 import numpy as np
 
-from ._arrays import as_leg_batch, check_out, check_robot
+from ._arrays import as_leg_batch, check_out, check_robot, real_float_dtype
 from ._core._parallel import run_batch
 from ._core._posed import (
     forward_posed_kernel,
@@ -51,19 +51,7 @@ def as_poses(value: Any, name: str = "body_pose") -> np.ndarray:
     except (ValueError, TypeError) as exc:
         raise ValueError(f"{name} must be a rectangular numeric array of shape (..., 6); got "
                          f"ragged or mixed input {value!r:.60}") from exc
-    kind = a.dtype.kind
-    if kind in "iu":
-        a = a.astype(np.float64)
-    elif kind == "f":
-        if a.dtype.itemsize > 8:
-            raise TypeError(f"{name} has dtype {a.dtype}; use float64 or float32 "
-                            "(wider floats would be silently downcast)")
-        if a.dtype.itemsize < 4:
-            a = a.astype(np.float32)
-        elif not a.dtype.isnative:
-            a = a.astype(a.dtype.newbyteorder("="))
-    else:
-        raise TypeError(f"{name} must be real numbers (float or int), got dtype {a.dtype}")
+    a = real_float_dtype(a, name)
     if a.ndim < 1 or a.shape[-1] != 6:
         raise ValueError(f"{name} must have shape (..., 6) = (x, y, z, roll, pitch, yaw), got "
                          f"shape {a.shape}")
