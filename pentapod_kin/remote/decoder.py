@@ -19,7 +19,8 @@ from .frame import (
     Command,
     Mode,
     _crc_ok,
-    _seq_problem,
+    _framing_problem,
+    _session_seq_problem,
     _velocity_problem,
 )
 
@@ -201,18 +202,11 @@ class Decoder:
             The command, or None if the message is not one valid frame (counted).
         """
         now = self.clock() if now is None else now
-        size = len(message)
-        if size < COMMAND_FRAME_SIZE:
-            self._count("truncated")
-        elif size > COMMAND_FRAME_SIZE:
-            self._count("oversized")
-        elif message[:2] != COMMAND_SYNC or message[2] != _LEN:
-            self._count("malformed")
-        elif not _crc_ok(message, 0):
-            self._count("bad_crc")
-        else:
-            return self._accept(message, 0, now)
-        return None
+        problem = _framing_problem(message, COMMAND_SYNC, _LEN)
+        if problem is not None:
+            self._count(problem)
+            return None
+        return self._accept(message, 0, now)
 
     def close(self) -> None:
         """End of the stream: a partial frame still buffered counts as truncated."""
@@ -247,10 +241,8 @@ class Decoder:
         if problem is not None:
             self._count(problem)
             return None
-        last = self.last
-        fresh_session = (self._new_session or last is None
-                         or now - last.received > self.session_timeout)
-        problem = None if fresh_session or last is None else _seq_problem(seq, last.seq)
+        problem = _session_seq_problem(seq, self.last, self._new_session, now,
+                                       self.session_timeout)
         if problem is not None:
             self._count(problem)
             return None

@@ -16,6 +16,7 @@ import struct
 from collections.abc import Iterable
 from dataclasses import dataclass
 from enum import IntEnum
+from typing import Any
 
 import numpy as np
 
@@ -123,6 +124,39 @@ def _crc_ok(buf: bytes | bytearray, i: int) -> bool:
     body = buf[i + 2 : i + _HEADER + _LEN]
     (crc,) = _CRC.unpack_from(buf, i + _HEADER + _LEN)
     return crc16_ccitt_false(body) == crc
+
+
+def _framing_problem(message: bytes | bytearray, sync: bytes, length: int) -> str | None:
+    """Why ``message`` is not exactly one frame (a count's name), or None.
+
+    A frame is ``sync``, a LEN byte equal to ``length``, ``length`` payload
+    bytes and the CRC of LEN and payload; command and pose frames share it.
+    """
+    header = len(sync) + 1
+    size, expected = len(message), header + length + _CRC.size
+    if size < expected:
+        return "truncated"
+    if size > expected:
+        return "oversized"
+    if message[:len(sync)] != sync or message[len(sync)] != length:
+        return "malformed"
+    (crc,) = _CRC.unpack_from(message, header + length)
+    if crc16_ccitt_false(bytes(message[len(sync):header + length])) != crc:
+        return "bad_crc"
+    return None
+
+
+def _session_seq_problem(seq: int, last: Any, new_session: bool, now: float,
+                         session_timeout: float) -> str | None:
+    """Why ``seq`` breaks the sequence rule (:func:`_seq_problem`) against ``last``, or None.
+
+    ``last`` is the previous accepted frame (``seq``, ``received``); the first
+    frame of a session (a new sender, or after ``session_timeout`` s of
+    silence) is not checked.
+    """
+    if new_session or last is None or now - last.received > session_timeout:
+        return None
+    return _seq_problem(seq, last.seq)
 
 
 def _velocity_problem(mode: int, vx: float, vy: float, wz: float) -> str | None:

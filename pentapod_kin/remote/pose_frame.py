@@ -34,7 +34,13 @@ import numpy as np
 
 from .._scalars import integer, positive
 from .decoder import DecoderCounts
-from .frame import _CRC, _SEQ_MOD, _seq_problem, crc16_ccitt_false
+from .frame import (
+    _CRC,
+    _SEQ_MOD,
+    _framing_problem,
+    _session_seq_problem,
+    crc16_ccitt_false,
+)
 
 __all__ = ["MAX_WIRE_SHIFT", "MAX_WIRE_TILT", "MAX_WIRE_YAW", "POSE_FRAME_SIZE", "POSE_SYNC",
            "PoseCommand", "PoseDecoder", "encode_pose"]
@@ -195,19 +201,9 @@ class PoseDecoder:
 
     def _problem(self, message: bytes, now: float) -> str | None:
         """Why ``message`` is not one valid, newer pose frame (a count's name), or None."""
-        size = len(message)
-        if size < POSE_FRAME_SIZE:
-            return "truncated"
-        if size > POSE_FRAME_SIZE:
-            return "oversized"
-        if message[:2] != POSE_SYNC or message[2] != _LEN:
-            return "malformed"
-        (crc,) = _CRC.unpack_from(message, _HEADER + _LEN)
-        if crc16_ccitt_false(bytes(message[2:_HEADER + _LEN])) != crc:
-            return "bad_crc"
+        problem = _framing_problem(message, POSE_SYNC, _LEN)
+        if problem is not None:
+            return problem
         seq, *values = _PAYLOAD.unpack_from(message, _HEADER)
-        problem = _offset_problem(values)
-        if problem is None and self.last is not None and not (
-                self._new_session or now - self.last.received > self.session_timeout):
-            problem = _seq_problem(seq, self.last.seq)
-        return problem
+        return _offset_problem(values) or _session_seq_problem(
+            seq, self.last, self._new_session, now, self.session_timeout)
