@@ -9,9 +9,9 @@ touched the page sends command frames (:func:`pentapod_kin.remote.encode`, one
 frame per binary WebSocket message) at 20 Hz; the server decodes them, runs a
 :class:`~pentapod_kin.remote.Controller` around the gait planner every ``dt``
 and streams the state back as JSON. The robot is simulated; a serial port
-(:func:`open_serial`, ``--serial PORT``, needs pyserial) also forwards each
-tick's servo pulse widths to a microcontroller in the pulse frame of
-:func:`pentapod_kin.remote.encode_pulse_frame`.
+(:func:`~pentapod_kin.teleop_link.open_serial`, ``--serial PORT``, needs
+pyserial) also forwards each tick's servo pulse widths to a microcontroller in
+the pulse frame of :func:`pentapod_kin.remote.encode_pulse_frame`.
 
 Safety (the request checks are :mod:`pentapod_kin.teleop_security`'s):
 
@@ -40,16 +40,8 @@ planner's sit-down down to the body resting on the ground, and stand plays the
 stand-up (see :class:`~pentapod_kin.remote.Controller`); the state stream shows
 it as ``posture``.
 
-The state message is ``{"type": "state", ...}`` with lengths in metres and
-angles in radians: ``body`` (6,), ``feet`` (n_legs, 3) world frame, ``legs``
-(n_legs, 4, 2) the hip, femur joint, knee and foot in the body frame seen from
-above, ``contact``, ``margin`` (None while no foot bears weight), ``velocity`` (3,)
-achieved, ``pose_offset`` (6,) the body's pose offset reached (the page's
-height and tilt sliders send pose frames, :mod:`pentapod_kin.remote.pose_frame`),
-``command`` (3,) sent to the planner, ``rate_hz`` and ``age_s`` of
-the commands, the mode, the ``posture`` (standing, sitting_down, sitting,
-standing_up) and the drop counts (with the controller's ``ignored_walks`` and
-``sit_refusals``), and ``pose_counts`` of the pose frames.
+The hello and the state stream the clients get are :mod:`pentapod_kin.teleop_messages`'s;
+the serial link is :mod:`pentapod_kin.teleop_link`'s.
 """
 
 from __future__ import annotations
@@ -58,19 +50,15 @@ import asyncio
 import contextlib
 import json
 import logging
-import math
 import time
 from collections.abc import Iterable, Mapping
 from importlib import resources
 from typing import Any
 
-import numpy as np
-
 from ._arrays import check_robot
 from ._jsonfile import parse_json
 from ._scalars import integer, positive, real
 from .gait import Planner
-from .kinematics import leg_points
 from .limits import (
     CLIENT_TIMEOUT_S,
     CONTROL_IDLE_S,
@@ -80,10 +68,12 @@ from .limits import (
     MIN_TELEOP_DT,
     TELEOP_DT_HEADROOM,
 )
-from .remote import POSE_SYNC, Controller, Decoder, PoseDecoder, encode_pulse_frame
+from .remote import POSE_SYNC, Controller, Decoder, PoseDecoder
 from .robot import Robot
 from .servo import ServoMap
 from .teleop_clients import Client, Clients
+from .teleop_link import PulseLink, open_serial
+from .teleop_messages import hello_message, state_message
 from .teleop_security import ConnectionGate, HostPolicy, RequestGuard, RequestLog
 
 try:
@@ -117,9 +107,6 @@ _STATIC_FILES = {
 #: A walk long enough to lift and swing legs: every planner kernel runs once.
 _WARM_UP_TICKS = 100
 _WARM_UP_COMMAND = (0.1, 0.05, 0.3)
-
-#: Decimals kept in the state stream: 10 um and 10 urad, below what the view shows.
-_DECIMALS = 5
 
 
 class TeleopServer:
@@ -159,8 +146,9 @@ class TeleopServer:
     state_hz : float, default 25
         Rate of the state stream to each client.
     serial : object, optional
-        An open port (``write(bytes)``, e.g. from :func:`open_serial`); each
-        tick's pulse widths go to it as a pulse frame.
+        An open port (``write(bytes)``, e.g. from
+        :func:`~pentapod_kin.teleop_link.open_serial`); each tick's pulse
+        widths go to it as a pulse frame (:class:`~pentapod_kin.teleop_link.PulseLink`).
     servo_map : ServoMap, optional
         Calibration of the servos for ``serial`` (default ``ServoMap(robot)``).
     idle_control_s : float, default CONTROL_IDLE_S
@@ -221,13 +209,12 @@ class TeleopServer:
         #: Decoder of the pose frames (the height and tilt sliders).
         self.pose_decoder = PoseDecoder()
         self.serial = serial
-        if serial is not None and servo_map is None:
-            servo_map = ServoMap(robot)
-        self.servo_map = servo_map
         #: Dropped messages by kind, beside the decoder's frame counts.
         self.drops = {"from_watcher": 0, "malformed_text": 0, "too_big": 0, "refused": 0,
                       "serial_errors": 0, "bad_host": 0, "bad_request": 0, "idle_control": 0,
                       "unresponsive": 0, "faults": 0}
+        self.link = None if serial is None else PulseLink(
+            serial, ServoMap(robot) if servo_map is None else servo_map, self.drops)
         #: Why the control loop stopped trusting its ticks, once one raised; None until then.
         self.fault: str | None = None
         #: The newest state, world frame (replaced whole each tick, safe to read).
@@ -238,7 +225,6 @@ class TeleopServer:
         self.clients = Clients(max_watchers, positive(idle_control_s, "idle_control_s"),
                                positive(client_timeout_s, "client_timeout_s"), self.drops,
                                self._new_sender)  # a new sender numbers afresh
-        self._pulse_seq = 0
         self._runner: Any = None
         self._listener: Any = None
         self.gate: ConnectionGate | None = None
@@ -327,8 +313,8 @@ class TeleopServer:
                 continue
             self.latest = state
             self.ticks += 1
-            if self.serial is not None:
-                self._forward_pulses(state.angles)
+            if self.link is not None:
+                self.link.send(state.angles)
             if self.ticks % self._publish_every == 0 and self.clients.all:
                 self._publish(state)
 
@@ -342,45 +328,11 @@ class TeleopServer:
                    "watchdog stops the robot", exc_info=exc)
         self.clients.post_all(json.dumps({"type": "fault", "reason": self.fault}))
 
-    def _forward_pulses(self, angles: np.ndarray) -> None:
-        try:
-            frame = encode_pulse_frame(self._pulse_seq, self.servo_map.channel_pulses_us(angles))
-            self.serial.write(frame)
-        except (ValueError, OSError):  # never send a bad pulse; a busy port drops the frame
-            self.drops["serial_errors"] += 1
-            return
-        self._pulse_seq = (self._pulse_seq + 1) % 65536
-
     def state_message(self, state: Any) -> dict[str, Any]:
         """Build the JSON-ready state stream message for a planner state."""
-        points = leg_points(self.robot, state.angles)[..., :2]
-        age = self.decoder.age_s()
-        return {
-            "type": "state",
-            "t": round(float(state.t), 3),
-            "body": np.round(state.body, _DECIMALS).tolist(),
-            "feet": np.round(state.feet, _DECIMALS).tolist(),
-            "legs": np.round(points, _DECIMALS).tolist(),
-            "contact": state.contact.tolist(),
-            "margin": (round(float(state.margin), _DECIMALS) if math.isfinite(state.margin)
-                       else None),
-            "velocity": np.round(state.velocity, _DECIMALS).tolist(),
-            "pose_offset": np.round(state.pose_offset, _DECIMALS).tolist(),
-            "command": np.round(self.controller.target, _DECIMALS).tolist(),
-            "mode": self.controller.mode.name.lower(),
-            "posture": self.controller.posture.name.lower(),
-            "latched": self.controller.latched,
-            "timed_out": self.controller.timed_out,
-            "rate_hz": self.decoder.rate_hz(),
-            "age_s": round(age, 3) if math.isfinite(age) else None,
-            "controlled": self.clients.controlling is not None,
-            "watchers": self.clients.watchers,
-            "fault": self.fault,
-            "counts": {**self.decoder.counts.as_dict(), **self.drops,
-                       "ignored_walks": self.controller.ignored_walks,
-                       "sit_refusals": self.controller.sit_refusals},
-            "pose_counts": self.pose_decoder.counts.as_dict(),
-        }
+        return state_message(self.robot, state, self.controller,
+                             (self.decoder, self.pose_decoder), self.clients, self.drops,
+                             self.fault)
 
     def _publish(self, state: Any) -> None:
         self.clients.post_all(json.dumps(self.state_message(state), allow_nan=False))
@@ -408,7 +360,7 @@ class TeleopServer:
             await ws.send_json({"type": "refused", "reason": "too many clients"})
             await ws.close(code=1013, message=b"too many clients")
             return ws
-        await ws.send_json(self._hello(client))
+        await ws.send_json(hello_message(self.robot, self.controller, client.role, self.dt))
         self.clients.start(client)
         try:
             async for message in ws:
@@ -430,19 +382,6 @@ class TeleopServer:
             client.on_pong(message.data)  # only the answer to our ping keeps a client
         elif message.type == WSMsgType.ERROR:
             self.drops["too_big"] += 1
-
-    def _hello(self, client: Client) -> dict[str, Any]:
-        c = self.controller
-        return {
-            "type": "hello",
-            "role": client.role,
-            "dt": self.dt,
-            "max_speed": c.max_speed,
-            "max_turn_rate": c.max_turn_rate,
-            "command_timeout": c.command_timeout,
-            "robot": {"n_legs": self.robot.n_legs, "body_radius": self.robot.body_radius,
-                      "stand_height": self.robot.stand_height},
-        }
 
     def _new_sender(self) -> None:
         """Let both decoders take the frames of a new controlling client, numbered afresh."""
@@ -478,31 +417,3 @@ class TeleopServer:
             self.clients.take_control(client)
         await client.ws.send_json({"type": "role", "role": client.role, "granted": granted})
 
-
-def open_serial(port: str, baud: int, dt: float) -> Any:
-    """Open a serial port (any pyserial URL, e.g. ``/dev/ttyUSB0`` or ``loop://``).
-
-    Parameters
-    ----------
-    port : str
-    baud : int
-        Baud rate.
-    dt : float
-        Control period, seconds: a write may block at most this long.
-
-    Returns
-    -------
-    serial.Serial
-
-    Raises
-    ------
-    ImportError
-        If pyserial is not installed.
-    OSError
-        If the port cannot be opened (``serial.SerialException`` is one).
-    """
-    try:
-        import serial
-    except ImportError:
-        raise ImportError("--serial needs pyserial: python -m pip install pyserial") from None
-    return serial.serial_for_url(port, baudrate=baud, timeout=0, write_timeout=dt)
