@@ -16,10 +16,23 @@ from numpy.typing import NDArray
 
 from ._scalars import leg_indices
 
-__all__ = ["DEFAULT_SERVO_SPEED", "default_joint_limits", "default_stance", "neutral_reach_at"]
+__all__ = ["DEFAULT_SERVO", "SPEED_ROOM", "default_joint_limits", "default_stance",
+           "neutral_reach_at"]
 
-#: Servo speed of a typical hobby servo: 0.15 s per 60 degrees, in rad/s.
-DEFAULT_SERVO_SPEED = (math.pi / 3.0) / 0.15
+#: The default robot's servo: the catalogue's DS3218, the class the design analysis shows
+#: can carry it (its peak joint torque of 1.12 N m is 60% of the DS3218's stall torque and
+#: above the MG996R's).
+DEFAULT_SERVO = "DS3218"
+
+#: The default ``servo_speed`` as a share of the servo's rated no-load speed. A servo's
+#: speed falls with its load along the back-EMF line ``speed (1 - torque / stall)``. The
+#: joints that move fastest are a swinging leg's, whose load is its own weight and inertia:
+#: on the default robot with DS3218s the femur of a leg held straight out carries 0.074 N m,
+#: 4% of stall, so planning at 90% of the rated speed leaves 10% of stall (2.5 times that
+#: weight) for the swing's acceleration. Stance joints carry more (up to 60% of stall) but
+#: move at the body's pace; the physics qualification's tracking and stall-time checks are
+#: what show they keep up (docs/physics.md).
+SPEED_ROOM = 0.9
 
 #: Femur (phi) and knee (alpha) limits of the default robot, radians. phi = pi
 #: is the femur in line with the coxa; phi = pi/2 is the femur straight up.

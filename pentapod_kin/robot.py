@@ -27,7 +27,8 @@ from numpy.typing import NDArray
 
 from ._core._params import pack_params
 from ._robot_defaults import (
-    DEFAULT_SERVO_SPEED,
+    DEFAULT_SERVO,
+    SPEED_ROOM,
     default_joint_limits,
     default_stance,
     neutral_reach_at,
@@ -53,6 +54,7 @@ _FIELDS = (
     "mount_angles",
     "hip_positions",
     "joint_limits",
+    "servo",
     "servo_speed",
     "mass",
     "stand_height",
@@ -109,8 +111,14 @@ class Robot:
         Inclusive ``[low, high]`` of ``(theta, phi, alpha)``, radians, each span
         at most pi (one servo's travel). A ``(3, 2)`` array applies to every
         leg. Default :func:`default_joint_limits`.
-    servo_speed : float, default 6.98
-        Top joint speed, rad/s (0.15 s per 60 degrees).
+    servo : str or Servo, default "DS3218"
+        The servo at every joint: a :data:`pentapod_kin.servo.SERVOS` entry or
+        its name (the name is kept).
+    servo_speed : float, optional
+        Top joint speed the gait plans with, rad/s. Default: 90% of the
+        servo's rated no-load speed, room for load (a loaded servo goes
+        slower; see ``SPEED_ROOM`` in the source); 5.89 rad/s (0.178 s per
+        60 degrees) for the DS3218.
     mass : float, default 1.5
         Total mass, kg.
     stand_height : float, optional
@@ -168,7 +176,8 @@ class Robot:
         mount_angles: Any = None,
         hip_positions: Any = None,
         joint_limits: Any = None,
-        servo_speed: float = DEFAULT_SERVO_SPEED,
+        servo: Any = DEFAULT_SERVO,
+        servo_speed: float | None = None,
         mass: float = 1.5,
         stand_height: float | None = None,
         neutral_feet: Any = None,
@@ -178,7 +187,13 @@ class Robot:
         coxa = positive(coxa, "coxa", high=MAX_LENGTH)
         femur = positive(femur, "femur", high=MAX_LENGTH)
         tibia = positive(tibia, "tibia", high=MAX_LENGTH)
-        servo_speed = positive(servo_speed, "servo_speed")
+        from .servo.catalogue import get_servo  # the servo package imports this module
+
+        rating = get_servo(servo)
+        if get_servo(rating.name) != rating:
+            raise ValueError(f"servo must be a catalogue entry or its name, got {servo!r:.80}")
+        servo_speed = positive(SPEED_ROOM * rating.speed if servo_speed is None else servo_speed,
+                               "servo_speed")
         mass = positive(mass, "mass")
 
         if mount_angles is None:
@@ -235,6 +250,7 @@ class Robot:
         set_(self, "mount_angles", _readonly(gamma))
         set_(self, "hip_positions", _readonly(hips))
         set_(self, "joint_limits", _readonly(limits))
+        set_(self, "servo", rating.name)
         set_(self, "servo_speed", servo_speed)
         set_(self, "mass", mass)
         set_(self, "stand_height", height)
@@ -264,7 +280,7 @@ class Robot:
         return (
             f"Robot(n_legs={self.n_legs}, body_radius={self.body_radius}, coxa={self.coxa}, "
             f"femur={self.femur}, tibia={self.tibia}, stand_height={self.stand_height}, "
-            f"mass={self.mass}, servo_speed={self.servo_speed:.4g})"
+            f"mass={self.mass}, servo={self.servo!r}, servo_speed={self.servo_speed:.4g})"
         )
 
     def to_dict(self) -> dict[str, Any]:
@@ -284,6 +300,7 @@ class Robot:
             "mount_angles": self.mount_angles.tolist(),
             "hip_positions": self.hip_positions.tolist(),
             "joint_limits": self.joint_limits.tolist(),
+            "servo": self.servo,
             "servo_speed": self.servo_speed,
             "mass": self.mass,
             "stand_height": self.stand_height,
@@ -394,6 +411,7 @@ class Robot:
 
 #: Which constructor fields a default is derived from, for :meth:`Robot.replace`.
 _DERIVED_FROM = {
+    "servo_speed": {"servo"},
     "mount_angles": {"n_legs"},
     "hip_positions": {"n_legs", "body_radius", "mount_angles"},
     "joint_limits": {"n_legs", "mount_angles"},

@@ -206,8 +206,8 @@ def test_stride_has_the_layouts_symmetry():
 
 #: The default robot's sustained speed per heading (degrees: m/s), as printed by
 #: examples/speed_table.py (the speed table of docs/guide.md), swings vertical while low.
-SPEED_TABLE = {0: 0.196, 30: 0.184, 60: 0.196, 90: 0.195, 120: 0.199, 150: 0.211,
-               180: 0.193, 210: 0.193, 240: 0.186, 270: 0.191, 300: 0.206, 330: 0.190}
+SPEED_TABLE = {0: 0.170, 30: 0.166, 60: 0.165, 90: 0.179, 120: 0.169, 150: 0.182, 180: 0.164,
+               210: 0.167, 240: 0.167, 270: 0.162, 300: 0.188, 330: 0.161}
 
 
 def equivalent_heading(degrees):

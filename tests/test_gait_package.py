@@ -39,7 +39,7 @@ FORMER_CONSTANTS = {
     "touchdown_speed": 0.1, "lookahead_step": 0.005, "lookahead_tolerance": 1e-5,
     "chord_span": 0.04, "support_reach": 0.08, "support_step": 0.01,
     "lift_margin_buffer": 0.003, "settle_speed": 0.05, "swing_band": 0.02, "edge_ring": 0.01,
-    "edge_tolerance": 0.002, "sway_speed": 0.1, "sway_margin": 0.003,
+    "edge_tolerance": 0.002, "sway_speed": 0.125, "sway_margin": 0.003,
     "crawl_half_stride": 0.06, "crawl_turning": 0.3, "gap_room": 0.04, "escape_reach": 0.06,
     "escape_step": 0.004,
 }
@@ -47,7 +47,8 @@ FORMER_CONSTANTS = {
 
 def test_defaults_reproduce_the_former_constants_exactly():
     params = GaitParams().for_robot(ROBOT)
-    # posing's speed came after the constants became fields
+    # posing's speed came after the constants became fields; the crawl's sway went from
+    # 0.1 to 0.125 m/s when the default servo speed fell to 90% of a DS3218's rated speed
     assert set(FORMER_CONSTANTS) == set(RELATIVE) - {"pose_speed"}
     for name, value in FORMER_CONSTANTS.items():
         assert getattr(params, name) == value, name

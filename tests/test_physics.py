@@ -135,8 +135,8 @@ def test_terrain_becomes_planes_and_boxes(physics, mujoco):
         physics.build_scene(robot, friction=0.0)
 
 
-def test_open_loop_replays_the_plan_and_shows_the_servo_speed_gap(physics):
-    """Default servo_speed (0.15 s/60 deg) is faster than a DS3218's rated 0.16 s/60 deg."""
+def test_open_loop_replays_the_plan_within_the_servos_rated_speed(physics):
+    """The default robot plans at 90% of its DS3218's rated speed: no tick asks for more."""
     robot = pk.Robot()
     traj = simulate(robot, np.tile([0.1, 0.0, 0.0], (200, 1)))
     run = physics.open_loop(robot, traj)
@@ -144,7 +144,11 @@ def test_open_loop_replays_the_plan_and_shows_the_servo_speed_gap(physics):
     assert run.body.shape == traj.body.shape and run.commanded.shape == traj.angles.shape
     assert abs(s["achieved_distance_m"] / s["planned_distance_m"] - 1) < 0.1
     assert s["max_roll_pitch_deg"] < 5
-    assert s["overspeed_tick_share"] > 0.3
+    assert s["overspeed_tick_share"] == 0.0
+    # the former default, 0.15 s per 60 deg, is faster than the DS3218's rated 0.16 s
+    fast = robot.replace(servo_speed=math.pi / 3 / 0.15)
+    run = physics.open_loop(fast, simulate(fast, np.tile([0.1, 0.0, 0.0], (200, 1))))
+    assert run.summary()["overspeed_tick_share"] > 0.3
 
 
 def test_reanchor_moves_the_plan_rigidly_and_keeps_the_walk():
@@ -177,10 +181,13 @@ def test_the_default_robot_qualifies_in_physics(physics, name):
     run = run_case(case, seconds=None if name.startswith("turn") else SHORT)
     s, failures = _check(run, name)
     assert failures == []
+    assert s["overspeed_tick_share"] == 0.0
     if name.startswith("heading"):
         assert abs(s["achieved_distance_m"] / s["planned_distance_m"] - 1) <= 0.1
         assert abs(s["heading_error_deg"]) <= 5
-        assert s["planned_distance_m"] / SHORT >= 0.085  # 100 mm/s less the start-up
+        # 100 mm/s less the start-up (about 1 s at half speed: the first steps, joints at
+        # 90% of a DS3218's rated speed); bench/qualify_physics.py walks the full metre
+        assert s["planned_distance_m"] / SHORT >= 0.08
     if name.startswith("turn"):
         assert abs(s["achieved_turn_deg"] - s["planned_turn_deg"]) <= 5
         assert abs(s["achieved_turn_deg"]) >= 90

@@ -14,7 +14,9 @@ def test_defaults_describe_the_report_robot(robot):
     assert robot.n_legs == 5
     assert (robot.body_radius, robot.coxa, robot.femur, robot.tibia) == (0.10, 0.045, 0.075, 0.13)
     assert robot.mass == 1.5
-    assert robot.servo_speed == pytest.approx(math.radians(60) / 0.15)
+    # a DS3218 (0.16 s per 60 degrees unloaded) planned at 90% of its rated speed
+    assert robot.servo == "DS3218"
+    assert robot.servo_speed == pytest.approx(0.9 * math.radians(60) / 0.16)
     np.testing.assert_allclose(robot.mount_angles, np.radians([0, 72, 144, 216, 288]))
     np.testing.assert_allclose(np.hypot(*robot.hip_positions[:, :2].T), 0.10)
     assert robot.joint_limits.shape == (5, 3, 2)
@@ -191,3 +193,27 @@ def test_explicit_stance():
 def test_validation_messages(kwargs, match):
     with pytest.raises(ValueError, match=match):
         pk.Robot(**kwargs)
+
+
+def test_the_robot_names_its_servo_and_plans_below_its_rated_speed():
+    from pentapod_kin.servo import get_servo
+
+    for name in ("SG90", "MG996R", "DS3218"):
+        robot = pk.Robot(servo=name)
+        assert robot.servo == name
+        assert robot.servo_speed == pytest.approx(0.9 * get_servo(name).speed)
+    # a catalogue entry is kept by name; a chosen speed wins over the derived one
+    assert pk.Robot(servo=get_servo("MG996R")).servo == "MG996R"
+    assert pk.Robot(servo="SG90", servo_speed=2.0).servo_speed == 2.0
+    # changing the servo derives its speed again, unless the speed is given too
+    robot = pk.Robot().replace(servo="MG996R")
+    assert robot.servo_speed == pytest.approx(0.9 * get_servo("MG996R").speed)
+    assert pk.Robot().replace(servo="MG996R", servo_speed=3.0).servo_speed == 3.0
+    again = pk.Robot.from_dict(json.loads(json.dumps(pk.Robot(servo="SG90").to_dict())))
+    assert (again.servo, again.servo_speed) == ("SG90", pytest.approx(0.9 * get_servo("SG90").speed))
+
+
+@pytest.mark.parametrize("servo", ["XYZ1", "", 3, None])
+def test_an_unknown_servo_is_refused(servo):
+    with pytest.raises((ValueError, TypeError), match="servo"):
+        pk.Robot(servo=servo)

@@ -472,9 +472,10 @@ def test_slew_limit_reaches_target_in_ceil_steps():
 def test_slew_max_step_from_servo_speed():
     step = slew_max_step(SERVOS, 0.02)
     assert step.rad == pytest.approx(ROBOT.servo_speed * 0.02, rel=1e-15)
-    # 0.15 s per 60 degrees: 8 degrees in 20 ms, 44.4 us at 1000 us per 180 degrees
-    assert math.degrees(step.rad) == pytest.approx(8.0, rel=1e-12)
-    np.testing.assert_allclose(step.us, 1000.0 / 180.0 * 8.0, rtol=1e-12)
+    # 90% of a DS3218's 0.16 s per 60 degrees: 6.75 degrees in 20 ms, 37.5 us at
+    # 1000 us per 180 degrees
+    assert math.degrees(step.rad) == pytest.approx(6.75, rel=1e-12)
+    np.testing.assert_allclose(step.us, 1000.0 / 180.0 * 6.75, rtol=1e-12)
     assert step.us.shape == (N_CHANNELS,)
     assert slew_max_step(SERVOS, 0.02, speed_fraction=0.5).rad == pytest.approx(step.rad / 2)
 

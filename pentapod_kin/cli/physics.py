@@ -25,7 +25,8 @@ def add_parser(subparsers: argparse._SubParsersAction,
     p.add_argument("--wz", type=finite_float, default=0.0,
                    help="turning rate, rad/s, counter-clockwise positive")
     p.add_argument("--seconds", type=finite_float, default=3.0)
-    p.add_argument("--servo", default="DS3218", help="catalogue servo at every joint")
+    p.add_argument("--servo", help="catalogue servo at every joint (default: the robot's, "
+                                   "DS3218 for the default robot)")
     p.add_argument("--terrain", type=parse_terrain, default="flat",
                    help="flat, incline:GRADE[:HEADING_DEG] or rough[:MAX_HEIGHT_M]")
     p.add_argument("--friction", type=finite_float, default=0.9,

@@ -44,7 +44,7 @@ RELATIVE: Mapping[str, float] = MappingProxyType({
     "swing_band": 0.08,           # 20 mm
     "edge_ring": 0.04,            # 10 mm
     "edge_tolerance": 0.008,      # 2 mm
-    "sway_speed": 0.4,            # 0.1 m/s
+    "sway_speed": 0.5,            # 0.125 m/s
     "sway_margin": 0.012,         # 3 mm
     "crawl_half_stride": 0.24,    # 60 mm
     "crawl_turning": 1.2,         # 0.3 m per rad/s
@@ -133,7 +133,7 @@ class GaitParams:
     sway_gain : float, default 40.0
         Crawling: rate (1/s) at which the body is pulled towards where the
         next leg can lift, on top of the command.
-    sway_speed : float or None, scaled 0.4 L/s [0.1 m/s]
+    sway_speed : float or None, scaled 0.5 L/s [0.125 m/s]
         Crawling: the sway's speed cap when faster than the command, and the
         speed of an escape move.
     sway_margin : float or None, scaled 0.012 L [3 mm]

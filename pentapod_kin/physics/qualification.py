@@ -22,6 +22,7 @@ from ..gait import crawl_robot
 from ..robot import Robot
 from .results import PhysicsRun
 from .runs import closed_loop
+from .servo_model import ServoModel
 
 __all__ = ["CASES", "Case", "run_case"]
 
@@ -96,7 +97,7 @@ def _cases() -> dict[str, Case]:
 CASES: dict[str, Case] = _cases()
 
 
-def run_case(case: Case | str, servo: Any = "DS3218", *, robot: Robot | None = None,
+def run_case(case: Case | str, servo: Any = None, *, robot: Robot | None = None,
              seconds: float | None = None, friction: float = 0.9,
              dt: float = 0.01) -> PhysicsRun:
     """Run one case closed loop (:func:`~pentapod_kin.physics.closed_loop`).
@@ -105,10 +106,12 @@ def run_case(case: Case | str, servo: Any = "DS3218", *, robot: Robot | None = N
     ----------
     case : Case or str
         A case or its name in :data:`CASES`.
-    servo : Servo, str or ServoModel, default "DS3218"
+    servo : Servo, str or ServoModel, optional
+        The servo at every joint; by default ``robot.servo``.
     robot : Robot, optional
-        The default robot by default; with disabled legs, its
-        :func:`~pentapod_kin.gait.crawl_robot`.
+        By default the default robot with ``servo`` (a catalogue servo or its
+        name: the planner then plans at that servo's speed); with disabled
+        legs, its :func:`~pentapod_kin.gait.crawl_robot`.
     seconds : float, optional
         Run the maneuver over this time instead of its full duration.
     friction : float, default 0.9
@@ -127,7 +130,9 @@ def run_case(case: Case | str, servo: Any = "DS3218", *, robot: Robot | None = N
         if case not in CASES:
             raise ValueError(f"case must be one of {', '.join(CASES)}, got {case!r:.60}")
         case = CASES[case]
-    robot = crawl_robot(robot or Robot(), case.disabled_legs)
+    if robot is None:
+        robot = Robot() if servo is None or isinstance(servo, ServoModel) else Robot(servo=servo)
+    robot = crawl_robot(robot, case.disabled_legs)
     commands = case.commands(seconds, dt)
     received = None
     if case.stop_after is not None:

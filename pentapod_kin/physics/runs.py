@@ -46,7 +46,7 @@ def _result(rec: Recorder, planned_body: np.ndarray, commanded: np.ndarray,
                       rec.qpos, s.servo.stall, s.servo.speed, rec.dt)
 
 
-def open_loop(robot: Robot, trajectory: Trajectory, *, servo: Any = "DS3218",
+def open_loop(robot: Robot, trajectory: Trajectory, *, servo: Any = None,
               terrain: Terrain | None = None, friction: float = 0.9,
               contact_time: float = CONTACT_TIME) -> PhysicsRun:
     """Replay a planned walk's joint angles through the simulated servos.
@@ -58,8 +58,8 @@ def open_loop(robot: Robot, trajectory: Trajectory, *, servo: Any = "DS3218",
     trajectory : Trajectory
         From :func:`pentapod_kin.gait.simulate` (its tick must be a whole
         number of 1 ms physics steps).
-    servo : Servo, str or ServoModel, default "DS3218"
-        The servo at every joint.
+    servo : Servo, str or ServoModel, optional
+        The servo at every joint; by default ``robot.servo``.
     terrain : callable, optional
         The ground the walk was planned on (flat at ``z = 0`` by default).
     friction : float, default 0.9
@@ -102,7 +102,7 @@ def _planned_step(before: np.ndarray, after: np.ndarray, path: np.ndarray) -> np
     return out
 
 
-def closed_loop(robot: Robot, commands: Any, dt: float = 0.01, *, servo: Any = "DS3218",
+def closed_loop(robot: Robot, commands: Any, dt: float = 0.01, *, servo: Any = None,
                 terrain: Terrain | None = None, friction: float = 0.9,
                 contact_time: float = CONTACT_TIME, received: Any = None,
                 contacts: bool = True, reanchor: bool = True, **options: Any) -> PhysicsRun:

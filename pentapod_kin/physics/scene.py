@@ -145,16 +145,16 @@ def _scene_xml(robot: Robot, model: ServoModel, terrain: Terrain | None,
     return ET.tostring(root, encoding="unicode")
 
 
-def build_scene(robot: Robot, servo: Any = "DS3218", *, terrain: Terrain | None = None,
+def build_scene(robot: Robot, servo: Any = None, *, terrain: Terrain | None = None,
                 friction: float = 0.9, contact_time: float = CONTACT_TIME) -> Scene:
     """Compile the robot, its servos and the ground into a MuJoCo scene.
 
     Parameters
     ----------
     robot : Robot
-    servo : Servo, str or ServoModel, default "DS3218"
+    servo : Servo, str or ServoModel, optional
         At every joint: a :class:`ServoModel`, or a catalogue servo (its
-        default model, :func:`servo_model`).
+        default model, :func:`servo_model`); by default ``robot.servo``.
     terrain : callable, optional
         Flat ground at ``z = 0`` by default; else a terrain of
         :mod:`pentapod_kin.terrain` (flat, incline, heightfield, random_blocks).
@@ -178,6 +178,8 @@ def build_scene(robot: Robot, servo: Any = "DS3218", *, terrain: Terrain | None 
     import mujoco
 
     robot = check_robot(robot)
+    if servo is None:
+        servo = robot.servo
     model = servo if isinstance(servo, ServoModel) else servo_model(servo)
     friction = positive(friction, "friction")
     contact_time = real(contact_time, "contact_time", low=2 * TIMESTEP)
