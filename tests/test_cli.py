@@ -16,6 +16,8 @@ def test_robot_table_and_json(capsys):
     out = capsys.readouterr().out
     assert "legs            5" in out and "stand height    100.0 mm" in out
     assert "theta 1320.0..1680.0 us" in out  # the servo model: limits as pulses
+    assert "servo           DS3218 (1.86 N m stall, rated 0.16 s per 60 deg" in out
+    assert "servo speed     5.890 rad/s (0.178 s per 60 deg)" in out
     assert main(["robot", "--json"]) == 0
     assert pk.Robot.from_dict(json.loads(capsys.readouterr().out)) == pk.Robot()
 

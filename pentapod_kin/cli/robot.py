@@ -40,8 +40,13 @@ def cmd_robot(args: argparse.Namespace, robot: Robot) -> None:
     print(f"tibia C         {robot.tibia * mm:.1f} mm")
     print(f"mass            {robot.mass:.3g} kg")
     print(f"stand height    {robot.stand_height * mm:.1f} mm")
+    from ..servo import get_servo
+
+    servo = get_servo(robot.servo)
+    print(f"servo           {servo.name} ({servo.stall_torque:.2f} N m stall, "
+          f"rated {servo.s_per_60deg:.3g} s per 60 deg unloaded at {servo.voltage:g} V)")
     print(f"servo speed     {robot.servo_speed:.3f} rad/s "
-          f"({math.radians(60) / robot.servo_speed:.3f} s per 60 deg)")
+          f"({math.radians(60) / robot.servo_speed:.3f} s per 60 deg), what the gait plans with")
     print("leg  mount(deg)  hip (mm)                  neutral foot (mm)          "
           "theta lim (deg)   phi lim (deg)     alpha lim (deg)")
     for i in range(robot.n_legs):
