@@ -18,7 +18,9 @@ joystick's changing command (:func:`conftest.command_at`): ``planner.step``,
 ``channel_pulses_us`` and ``two_timer_schedule`` each (mean over 1,000 ticks,
 best of 3 runs), the whole tick, and the tick as a multiple of the plain-Python
 per-leg IK of one pose (``pentapod_kin.baselines.PythonKinematics.solve_pose``,
-best of 5 rounds), all in the same run.
+best of 5 rounds), all in the same run; then the same tick on the kernel path,
+``planner.step`` + ``ServoFrame.update`` (pulses and events in one compiled call,
+the same numbers).
 
 Run from the repository root::
 
@@ -36,7 +38,13 @@ from conftest import COMMAND_KINDS, command_at
 import pentapod_kin as pk
 from pentapod_kin.baselines import PythonKinematics
 from pentapod_kin.benchmark import best_time
-from pentapod_kin.servo import ServoMap, slew_limit, slew_max_step, two_timer_schedule
+from pentapod_kin.servo import (
+    ServoFrame,
+    ServoMap,
+    slew_limit,
+    slew_max_step,
+    two_timer_schedule,
+)
 
 try:
     from pentapod_kin.gait import Planner
@@ -221,9 +229,9 @@ PART_TICKS = 1000
 PART_DT = 0.01
 
 
-def _tick_parts(planner, kind, first):
-    """Mean seconds of step, pulses and schedule over :data:`PART_TICKS` ticks."""
-    spent = [0.0, 0.0, 0.0]
+def _tick_parts(planner, frame, kind, first):
+    """Mean seconds of step, pulses, schedule and ``frame.update`` over :data:`PART_TICKS` ticks."""
+    spent = [0.0, 0.0, 0.0, 0.0]
     clock = time.perf_counter
     for i in range(first, first + PART_TICKS):
         command = command_at(kind, i)
@@ -234,9 +242,12 @@ def _tick_parts(planner, kind, first):
         t2 = clock()
         two_timer_schedule(pulses)
         t3 = clock()
+        frame.update(angles)
+        t4 = clock()
         spent[0] += t1 - t0
         spent[1] += t2 - t1
         spent[2] += t3 - t2
+        spent[3] += t4 - t3
     return [s / PART_TICKS for s in spent]
 
 
@@ -249,11 +260,15 @@ def test_tick_parts(capsys, kind):
     planner = Planner(ROBOT, PART_DT)
     for i in range(200):  # into a steady gait
         planner.step(command_at(kind, i))
-    runs = [_tick_parts(planner, kind, 200 + r * PART_TICKS) for r in range(3)]
-    step, pulses, schedule = (min(r[k] for r in runs) for k in range(3))
-    tick = min(sum(r) for r in runs)
+    frame = ServoFrame(SERVOS)
+    runs = [_tick_parts(planner, frame, kind, 200 + r * PART_TICKS) for r in range(3)]
+    step, pulses, schedule, update = (min(r[k] for r in runs) for k in range(4))
+    tick = min(sum(r[:3]) for r in runs)
+    fused = min(r[0] + r[3] for r in runs)
     with capsys.disabled():
         print(f"\ntick, {kind}: planner.step {step * 1e6:.1f} us, channel_pulses_us "
               f"{pulses * 1e6:.1f} us, two_timer_schedule {schedule * 1e6:.1f} us; tick "
               f"{tick * 1e6:.1f} us = {tick / ik_s:.1f}x the plain-Python per-leg IK of one pose "
               f"({ik_s * 1e6:.2f} us); 6,000 ticks {6000 * tick:.2f} s")
+        print(f"tick, {kind}, kernel path: planner.step + ServoFrame.update "
+              f"{update * 1e6:.1f} us; tick {fused * 1e6:.1f} us = {fused / ik_s:.1f}x")

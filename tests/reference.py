@@ -404,3 +404,43 @@ def bound_stream(src):
     n = len(src) // 3
     x, y, z = (np.asarray(src[k * n:(k + 1) * n], dtype=float) for k in range(3))
     return np.concatenate([x + 1.0, y + 1.0, z + 1.0]), x > y, x + y > z
+
+
+# --- servo kernels: pulse widths and the two-timer events of one frame ---
+
+
+def channel_pulses(servo_map, angles):
+    """Pulse widths in channel order of one pose, from the calibration formula, or None."""
+    robot = servo_map.robot
+    out = [0.0] * (3 * robot.n_legs)
+    for leg in range(robot.n_legs):
+        for j in range(3):
+            q = float(angles[leg][j])
+            lo, hi = (float(v) for v in robot.joint_limits[leg, j])
+            if not lo <= q <= hi:
+                return None
+            scale = (float(servo_map.at_180_us[leg, j]) - float(servo_map.at_0_us[leg, j]))
+            gain = float(servo_map.directions[leg, j]) * scale / math.pi
+            bias = (float(servo_map.at_0_us[leg, j]) + scale * float(servo_map.offsets[leg, j])
+                    / math.pi + float(servo_map.trim_us[leg, j]))
+            low, high = (float(v) for v in servo_map.pulse_range_us[leg, j])
+            out[int(servo_map.channels[leg, j])] = min(max(q * gain + bias, low), high)
+    return out
+
+
+def two_timer_events(pulses, tick, gap):
+    """``(times, pins)`` of the two-timer schedule of ``pulses``: rounded to the tick,
+    sorted, ticks closer than ``max(1, gap / tick)`` merged in chains at their
+    middle (rounded down) when ``gap > tick``."""
+    by_tick = sorted((round(p / tick), channel) for channel, p in enumerate(pulses))
+    groups = [[by_tick[0]]]
+    for entry in by_tick[1:]:
+        if entry[0] - groups[-1][-1][0] >= max(1.0, gap / tick):
+            groups.append([])
+        groups[-1].append(entry)
+    times, pins = [], []
+    for group in groups:
+        first, last = group[0][0], group[-1][0]
+        times.append((first if gap <= tick else math.floor(0.5 * (first + last))) * tick)
+        pins.append(tuple(sorted(channel for _, channel in group)))
+    return times, pins

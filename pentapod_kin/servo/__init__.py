@@ -23,6 +23,11 @@ Unlike the batch kinematics, this layer is the last step before hardware: an
 angle outside its joint limits (or NaN) raises ``ValueError`` naming the leg and
 joint, so nothing out of range is ever sent silently.
 
+A control loop that rebuilds the frame every tick keeps a :class:`ServoFrame`:
+the same pulses and events as :meth:`ServoMap.channel_pulses_us` and
+:func:`two_timer_schedule`, in one compiled call into arrays it reuses, and
+the :class:`Schedule` object on request.
+
 :mod:`~pentapod_kin.servo.catalogue` holds the published ratings of common
 hobby servos (:data:`SERVOS`, :func:`get_servo`), the one table the design
 analysis and the robot models read.
@@ -34,6 +39,7 @@ from ..robot import JOINT_NAMES
 from .budget import FU3_ANGLE_TOLERANCE, TimingBudget, timing_error_budget
 from .calibration import pulse_us_from_servo_angle, servo_angle_from_pulse_us
 from .catalogue import SERVOS, Servo, get_servo
+from .frame import ServoFrame
 from .interrupt import ATMEGA2560_INTERRUPT, InterruptModel
 from .schedule import InterruptTable, Schedule, timer_tick_us, two_timer_schedule
 from .servo_map import ServoMap
@@ -48,6 +54,7 @@ __all__ = [
     "SERVOS",
     "Schedule",
     "Servo",
+    "ServoFrame",
     "ServoMap",
     "SlewStep",
     "TimingBudget",

@@ -10,6 +10,7 @@ from numpy.typing import ArrayLike
 
 from .._scalars import integer, non_negative, positive, real
 from ._checks import finite, readonly, real_array
+from ._kernels import schedule_kernel
 from .interrupt import InterruptModel
 
 __all__ = ["InterruptTable", "Schedule", "timer_tick_us", "two_timer_schedule"]
@@ -261,28 +262,6 @@ def _valid_range(valid_us: Any, frame: float, tick: float, gap: float) -> tuple[
     return lo, hi
 
 
-def _events(
-    sorted_ticks: np.ndarray, tick: float, gap: float
-) -> tuple[np.ndarray, np.ndarray]:
-    """Group sorted pulse ticks into timer-2 events.
-
-    Returns each event's tick and the event of each sorted pulse. Distinct
-    ticks merge while closer than ``gap`` (single linkage in time); with
-    ``gap > tick`` a merged group falls at its middle, rounded down to the tick.
-    """
-    starts_event = np.empty(sorted_ticks.size, dtype=np.bool_)
-    starts_event[0] = True
-    np.greater_equal(sorted_ticks[1:] - sorted_ticks[:-1], max(1.0, gap / tick),
-                     out=starts_event[1:])
-    event_ticks = sorted_ticks[starts_event]
-    if gap > tick:
-        last_ticks = np.maximum.reduceat(sorted_ticks, starts_event.nonzero()[0])
-        event_ticks = np.floor(0.5 * (event_ticks + last_ticks))
-    event_sorted = starts_event.cumsum()
-    event_sorted -= 1
-    return event_ticks, event_sorted
-
-
 def two_timer_schedule(
     pulses_us: ArrayLike,
     frame_us: float = 20000.0,
@@ -359,32 +338,28 @@ def two_timer_schedule(
                          f"{p.shape}")
     p = readonly(p.copy())
 
-    played = p if interrupt is None else np.rint(p / interrupt.resolution_us) * (
-        interrupt.resolution_us)
-    ticks = np.rint(played / tick)
-    order = ticks.argsort(kind="stable")
-    # NaN sorts last and fails both comparisons: this checks every pulse
-    if not (lo <= p[order[0]] and p[order[-1]] <= hi):
+    played = p if interrupt is None else readonly(np.rint(p / interrupt.resolution_us) * (
+        interrupt.resolution_us))
+    n = p.size
+    ticks, event_ticks, times, periods, fall = (np.empty(n) for _ in range(5))
+    order, event_of_channel = np.empty(n, dtype=np.intp), np.empty(n, dtype=np.intp)
+    n_events = schedule_kernel(p, played, tick, gap, lo, hi, ticks, order, event_of_channel,
+                               event_ticks, times, periods, fall)
+    if n_events == 0:
+        # NaN sorts last and fails both comparisons: the kernel checked every pulse
         bad = int(np.flatnonzero(~((p >= lo) & (p <= hi)))[0])
         raise ValueError(
             f"pulses_us[{bad}] = {float(p[bad])!r} us is not finite or outside valid_us "
             f"[{lo:g}, {hi:g}] us"
         )
-    event_ticks, event_sorted = _events(ticks[order], tick, gap)
-    event_of_channel = np.empty(p.size, dtype=np.intp)
-    event_of_channel[order] = event_sorted
-    times = event_ticks * tick
-    periods = np.empty_like(times)
-    periods[0] = times[0]
-    np.subtract(event_ticks[1:], event_ticks[:-1], out=periods[1:])
-    periods[1:] *= tick
+    event_ticks, times, periods = event_ticks[:n_events], times[:n_events], periods[:n_events]
     groups = None
     if interrupt is not None:
         opens = np.diff(event_ticks, prepend=-np.inf) >= interrupt.group_gap_ticks
         groups = readonly(np.cumsum(opens) - 1)
     return Schedule(
         pulses_us=p,
-        fall_us=readonly(times[event_of_channel]),
+        fall_us=readonly(fall),
         event_of_channel=readonly(event_of_channel),
         times_us=readonly(times),
         periods_us=readonly(periods),

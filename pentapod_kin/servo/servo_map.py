@@ -12,6 +12,7 @@ from numpy.typing import ArrayLike, NDArray
 from .._arrays import as_leg_batch, check_robot
 from ..robot import JOINT_NAMES, Robot
 from ._checks import finite, readonly, real_array
+from ._kernels import pulses_kernel
 from .calibration import _check_endpoints, pulse_us_from_servo_angle
 
 __all__ = ["ServoMap"]
@@ -19,6 +20,9 @@ __all__ = ["ServoMap"]
 #: Slack, in microseconds, for a joint limit mapped onto the edge of its pulse
 #: range: round-off of the affine calibration, far below any timer tick.
 _EDGE_SLACK_US = 1e-9
+
+#: No channel map: :func:`pulses_kernel` writes pulses per joint.
+_PER_JOINT = readonly(np.zeros((0, 3), dtype=np.int64))
 
 #: Constructor arguments after ``robot``: what to_dict writes and from_dict reads.
 _SERVO_FIELDS = (
@@ -311,13 +315,19 @@ class ServoMap:
         TypeError
             If ``angles`` is not real numbers.
         """
+        return self._pulses(angles, _PER_JOINT)
+
+    def _pulses(self, angles: ArrayLike, channels: NDArray[np.int64]) -> np.ndarray:
+        """Return checked pulse widths per joint (``channels`` empty) or in channel order."""
         a = as_leg_batch(angles, self.robot.n_legs, "angles")
-        self._require_in_limits(a)
-        p = a * self._gain
-        p += self._bias
-        # the construction check allows round-off at the edges; never send it
-        np.maximum(p, self._pulse_lo, out=p)
-        return np.minimum(p, self._pulse_hi, out=p)
+        batch = np.ascontiguousarray(a.reshape(-1, *a.shape[-2:]), dtype=np.float64)
+        out = np.empty(a.shape if channels.size == 0 else (*a.shape[:-2], channels.size))
+        # angle * gain + bias, clamped to the pulse range: the construction
+        # check allows round-off at the edges; never send it
+        if pulses_kernel(batch, self._gain, self._bias, self._lo, self._hi, self._pulse_lo,
+                         self._pulse_hi, channels, out.reshape(-1)) >= 0:
+            self._require_in_limits(a)  # raises, naming the first angle outside
+        return out
 
     def channel_pulses_us(self, angles: ArrayLike) -> np.ndarray:
         """Pulse widths in channel order, what :func:`two_timer_schedule` takes.
@@ -337,7 +347,7 @@ class ServoMap:
         TypeError, ValueError
             As :meth:`pulses_us`.
         """
-        return self._in_channel_order(self.pulses_us(angles))
+        return self._pulses(angles, self.channels)
 
     def _in_channel_order(self, per_joint: np.ndarray) -> np.ndarray:
         """``(..., n_legs, 3)`` values per joint as ``(..., n_channels)`` in channel order."""
