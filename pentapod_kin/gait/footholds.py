@@ -21,8 +21,7 @@ from numba import njit
 from numpy.typing import NDArray
 
 from .._core._boundary import (
-    boundary_distance_kernel,
-    boundary_distance_one_leg_kernel,
+    boundary_distance_leg,
     solve_foot,
 )
 from .._core._config import JIT
@@ -66,6 +65,110 @@ def liftable(p: NDArray[np.float64], leg: int, points: NDArray[np.float64], lift
     return out
 
 
+@njit(**JIT)
+def stance_times(feet_body: NDArray[np.float64], command: NDArray[np.float64], only: int,
+                 p: NDArray[np.float64], lift: float, step: float, tol: float,
+                 foothold_margin: float, out: NDArray[np.float64]) -> None:
+    """Seconds each body-frame stance foot can stay under ``command`` (inf if not moving).
+
+    The boundary distance along the foot's motion at ground height and at
+    ``lift`` above, the nearer less ``foothold_margin`` (at least 0), over
+    its speed. With ``only >= 0`` the other legs do not move (inf).
+    """
+    vx, vy, wz = command[0], command[1], command[2]
+    for leg in range(feet_body.shape[0]):
+        x, y, z = feet_body[leg, 0], feet_body[leg, 1], feet_body[leg, 2]
+        mx = my = 0.0
+        if only < 0 or leg == only:
+            mx = -vx + wz * y
+            my = -vy - wz * x
+        speed = np.hypot(mx, my)
+        ground = boundary_distance_leg(x, y, z, mx, my, p, leg, step, tol)
+        high = boundary_distance_leg(x, y, z + lift, mx, my, p, leg, step, tol)
+        # np.fmin: a NaN side gives way to the other
+        room = high if math.isnan(ground) or ground > high else ground
+        room -= foothold_margin
+        out[leg] = (room if room >= 0.0 or math.isnan(room) else 0.0) / speed if (
+            speed > STILL) else math.inf
+
+
+@njit(inline="always", **JIT)
+def _nan_min(a: float, b: float) -> float:
+    """``np.minimum`` of two floats: NaN if either is."""
+    return a if math.isnan(a) or a < b else b
+
+
+@njit(**JIT)
+def chord_halves(p: NDArray[np.float64], leg: int, neutral: NDArray[np.float64],
+                 along: NDArray[np.float64], offsets: NDArray[np.float64], span: float,
+                 lift: float, step: float, tol: float, foothold_margin: float,
+                 bases: NDArray[np.float64], half: NDArray[np.float64]) -> None:
+    """Half-stance each chord of a foothold band allows, for :meth:`Footholds.choose`.
+
+    Chord ``i`` runs along the unit ``along`` through ``bases[i]``, the
+    body-frame ``neutral`` point moved ``span * offsets[i]`` across; its
+    half-stance is the least boundary distance from the base forwards and
+    backwards, at ground height and at ``lift`` above, less
+    ``foothold_margin`` (NaN where a distance is).
+    """
+    ax, ay = along[0], along[1]
+    cx, cy = -ay, ax
+    for i in range(offsets.size):
+        shift = span * offsets[i]
+        bx = neutral[0] + shift * cx
+        by = neutral[1] + shift * cy
+        bases[i, 0], bases[i, 1] = bx, by
+        room = math.inf
+        for height, sign in ((0.0, 1.0), (0.0, -1.0), (lift, 1.0), (lift, -1.0)):
+            room = _nan_min(room, boundary_distance_leg(
+                bx, by, neutral[2] + height, sign * ax, sign * ay, p, leg, step, tol))
+        half[i] = room - foothold_margin
+
+
+@njit(**JIT)
+def foothold_candidates(half: NDArray[np.float64], bases: NDArray[np.float64],
+                        along: NDArray[np.float64], ground: float, short: float,
+                        touch: NDArray[np.float64], halves: NDArray[np.float64]) -> None:
+    """Rear ends ``touch`` ``(2 K, 3)`` of the stances centred on each chord's base.
+
+    The first ``K`` stances are the chords' full ``half`` each side, the
+    others ``short`` of it; ``halves`` gets the half-stance of each.
+    """
+    k = half.size
+    for i in range(2 * k):
+        h = half[i] if i < k else short * half[i - k]
+        halves[i] = h
+        touch[i, 0] = bases[i % k, 0] - h * along[0]
+        touch[i, 1] = bases[i % k, 1] - h * along[1]
+        touch[i, 2] = ground
+
+
+@njit(**JIT)
+def best_duty(halves: NDArray[np.float64], touch: NDArray[np.float64],
+              swing: NDArray[np.float64], level: NDArray[np.bool_],
+              command: NDArray[np.float64]) -> int:
+    """Index of the candidate foothold with the best duty factor, or -1 if none is fit.
+
+    A candidate is fit with a positive half-stance and swing time and
+    ``level``; its duty factor is its stance time (twice the half-stance
+    over the stance feet's speed there under ``command``) over that plus
+    its swing time. Ties go to the first, as ``np.argmax``.
+    """
+    vx, vy, wz = command[0], command[1], command[2]
+    best, best_duty = -1, -math.inf
+    for i in range(halves.size):
+        if not (halves[i] > 0.0 and swing[i] > 0.0 and level[i]):
+            continue
+        speed = max(np.hypot(-vx + wz * touch[i, 1], -vy - wz * touch[i, 0]), STILL)
+        stance = 2.0 * halves[i] / speed
+        duty = stance / (stance + swing[i])
+        if math.isnan(duty):
+            return -1
+        if duty > best_duty:
+            best, best_duty = i, duty
+    return best if math.isfinite(best_duty) else -1
+
+
 def foot_motion(command: np.ndarray, xy: np.ndarray) -> np.ndarray:
     """Velocity (body frame) of stance feet at ``xy`` (..., 2) under ``command``."""
     vx, vy, wz = command
@@ -77,15 +180,13 @@ class Footholds:
 
     def __init__(self, robot: Robot, params: ResolvedGaitParams, ground: Ground) -> None:
         self.robot, self.params, self.ground = robot, params, ground
-        n = robot.n_legs
         self._offsets = np.linspace(-1.0, 1.0, params.chord_count)
-        # look-ahead buffers: [ground, swing height] x legs
-        self._probe = np.empty((2, n, 3))
-        self._directions = np.empty((2, n, 2))
-        self._room = np.empty((2, n))
-        self._chords = np.empty((4 * params.chord_count, 3))
-        self._chord_dirs = np.empty((4 * params.chord_count, 2))
-        self._chord_room = np.empty(4 * params.chord_count)
+        # foothold search buffers: chords, then twice as many candidates
+        self._bases = np.empty((params.chord_count, 2))
+        self._half = np.empty(params.chord_count)
+        self._halves = np.empty(2 * params.chord_count)
+        self._swing = np.empty(2 * params.chord_count)
+        self._all_level = np.ones(2 * params.chord_count, dtype=np.bool_)
         self._support_points: list[np.ndarray] = []
 
     def find_support_points(self, neutral: np.ndarray) -> None:
@@ -109,26 +210,13 @@ class Footholds:
                          leg: int | None = None) -> np.ndarray:
         """Seconds each foot can stay in stance under ``command`` (inf if not moving).
 
-        With ``leg`` given, only that leg's entry is computed (the others are NaN).
+        With ``leg`` given, only that leg's entry is computed (the others are inf).
         """
-        fb = walk.feet_body()
-        motion = foot_motion(command, fb[:, :2])
-        if leg is not None:
-            keep = motion[leg].copy()
-            motion[:] = 0.0
-            motion[leg] = keep
-        speed = np.hypot(motion[:, 0], motion[:, 1])
-        self._probe[0] = fb
-        self._probe[1] = fb
-        self._probe[1, :, 2] += self.params.lift_height
-        self._directions[0] = motion
-        self._directions[1] = motion
-        boundary_distance_kernel(self._probe, self._directions, walk.leg_params,
-                                 self.params.lookahead_step, self.params.lookahead_tolerance,
-                                 self._room)
-        room = np.fmin(self._room[0], self._room[1]) - self.params.foothold_margin
-        with np.errstate(divide="ignore", invalid="ignore"):
-            return np.where(speed > STILL, np.maximum(room, 0.0) / speed, np.inf)
+        out = np.empty(walk.feet.shape[0])
+        stance_times(walk.feet_body(), command, -1 if leg is None else leg, walk.leg_params,
+                     self.params.lift_height, self.params.lookahead_step,
+                     self.params.lookahead_tolerance, self.params.foothold_margin, out)
+        return out
 
     def swing_time(self, walk: Walk, leg: int, target: np.ndarray, lift: float) -> float:
         """Seconds a swing of ``leg`` to ``target`` (body frame) takes; -1 if out of reach."""
@@ -161,7 +249,7 @@ class Footholds:
     def _level(self, walk: Walk, touch: np.ndarray, swing: np.ndarray) -> np.ndarray:
         """Mask of body-frame footholds away from a block's edge once lowering starts."""
         if self.ground.flat:
-            return np.ones(touch.shape[0], dtype=np.bool_)
+            return self._all_level
         lowering = (1.0 - self.params.rise_fraction) * np.maximum(swing, 0.0)
         return self.ground.level(self.ground.predict(walk.pose, walk.command, touch, lowering))
 
@@ -186,42 +274,24 @@ class Footholds:
         if speed <= STILL:
             return neutral
         along = motion / speed
-        across = np.array([-along[1], along[0]])
         k = self._offsets.size
-        bases = neutral[:2] + (p.chord_span * self._offsets)[:, None] * across
-        chords, dirs = self._chords, self._chord_dirs
-        for block, (height, sign) in enumerate(
-            ((0.0, 1.0), (0.0, -1.0), (p.lift_height, 1.0), (p.lift_height, -1.0))
-        ):
-            rows = slice(block * k, (block + 1) * k)
-            chords[rows, :2] = bases
-            chords[rows, 2] = ground + height
-            dirs[rows] = sign * along
-        boundary_distance_one_leg_kernel(chords, dirs, walk.leg_params, leg,
-                                         p.lookahead_step, p.lookahead_tolerance,
-                                         self._chord_room)
-        room = self._chord_room.reshape(4, k)
-        half = np.minimum(np.minimum(room[0], room[2]), np.minimum(room[1], room[3]))
-        half -= p.foothold_margin
+        bases, half = self._bases, self._half
+        chord_halves(walk.leg_params, leg, neutral, along, self._offsets, p.chord_span,
+                     p.lift_height, p.lookahead_step, p.lookahead_tolerance,
+                     p.foothold_margin, bases, half)
         half = rule(half, self._offsets)
         if not (half > 0).any():
             return neutral
         # each chord's full centred stance, and a shorter one nearer its centre
-        half = np.concatenate([half, p.short_stance * half])
-        bases = np.concatenate([bases, bases])
-        touch = np.empty((half.size, 3))
-        touch[:, :2] = bases - half[:, None] * along
-        touch[:, 2] = ground
-        touch = self.ground.body(walk.pose, touch)
-        stance = 2.0 * half / np.maximum(np.hypot(*foot_motion(command, touch[:, :2]).T), STILL)
-        swing = np.empty(half.size)
+        touch, halves, swing = np.empty((2 * k, 3)), self._halves, self._swing
+        foothold_candidates(half, bases, along, ground, p.short_stance, touch, halves)
+        if not self.ground.flat:
+            touch = self.ground.body(walk.pose, touch)
         swing_times(walk.leg_params, leg, walk.swing_start(leg), touch, p.lift_height,
                     self.robot.servo_speed, p.min_swing_time, p.swing_samples,
                     p.rise_fraction, swing)
-        fit = (half > 0) & (swing > 0) & self._level(walk, touch, swing)
-        duty = np.where(fit, stance / (stance + swing), -np.inf)
-        best = int(np.argmax(duty))
-        return touch[best] if np.isfinite(duty[best]) else neutral
+        best = best_duty(halves, touch, swing, self._level(walk, touch, swing), command)
+        return touch[best] if best >= 0 else neutral
 
     def supporting(self, walk: Walk, leg: int, stuck: int) -> np.ndarray | None:
         """Find the foothold for ``leg`` that best lets ``stuck`` lift, or None.
