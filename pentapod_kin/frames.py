@@ -134,9 +134,22 @@ def world_to_body(body: ArrayLike, points: ArrayLike) -> np.ndarray:
 # Python glue, once or twice a tick): ``pose`` a float64 (6,) array.
 
 
+#: The last rotation :func:`pose_rotation` built, by its angles' bytes: the gait's
+#: glue asks for the same pose's several times a tick.
+_last_rotation: tuple[bytes, np.ndarray] = (b"", np.eye(3))
+
+
 def pose_rotation(pose: np.ndarray) -> np.ndarray:
-    """Rotation matrix (3, 3) of one float64 pose (6,), unchecked."""
-    return np.array(rotation_rows(pose[3], pose[4], pose[5])).reshape(3, 3)
+    """Rotation matrix (3, 3) of one float64 pose (6,), unchecked; read-only."""
+    global _last_rotation
+    key = pose[3:6].tobytes()
+    last = _last_rotation
+    if last[0] == key:
+        return last[1]
+    r = np.array(rotation_rows(pose[3], pose[4], pose[5])).reshape(3, 3)
+    r.flags.writeable = False
+    _last_rotation = (key, r)
+    return r
 
 
 def pose_to_world(pose: np.ndarray, points_body: np.ndarray) -> np.ndarray:

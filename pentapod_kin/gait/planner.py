@@ -421,7 +421,7 @@ command_timeout, touchdown_speed : optional
         posing.plan()
         if sensed is not None:
             sense_touchdown(w, sensed, rise)
-        if not np.array_equal(command, w.command):
+        if command.tolist() != w.command.tolist():  # finite (3,): np.array_equal, faster
             w.command = command
             self._footholds.replan(w, self._stepping.chord_rule)
         self._stepping.plan_lifts(w, command)

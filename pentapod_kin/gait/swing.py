@@ -242,17 +242,40 @@ def start_swing(walk: Walk, leg: int, target: np.ndarray, lift: float) -> None:
     walk.start_z[leg] = walk.swing_body[leg, 2]
 
 
+@njit(**JIT)
+def swing_masks(contact: _B, active: _B, phase: _F, rise: float, out: _B) -> None:
+    """Classify the feet: ``out`` ``(4, n)`` = swing, lowered, held, moving across.
+
+    A swing foot is held over a world point while it rises (phase at most
+    ``rise``) or is lowered (phase at least ``1 - rise``), and moves across
+    with the body otherwise.
+    """
+    low = 1.0 - rise
+    for leg in range(contact.size):
+        swing = not contact[leg] and active[leg]
+        lowering = swing and phase[leg] >= low
+        rising = swing and phase[leg] <= rise
+        out[0, leg] = swing
+        out[1, leg] = lowering
+        out[2, leg] = rising or lowering
+        out[3, leg] = swing and not lowering
+
+
+def _masks(walk: Walk, rise: float) -> np.ndarray:
+    """:func:`swing_masks` of the walk's feet now."""
+    out = np.empty((4, walk.contact.size), dtype=np.bool_)
+    swing_masks(walk.contact, walk.active, walk.phase, rise, out)
+    return out
+
+
 def held(walk: Walk, rise: float) -> tuple[np.ndarray, np.ndarray]:
     """Swing feet kept over a point in the world, and those points.
 
     A rising foot is kept over where it is, a lowered one over its
     touchdown point (see :func:`hold_in_world`).
     """
-    swing = ~walk.contact & walk.active
-    rising = swing & (walk.phase <= rise)
-    lowering = swing & (walk.phase >= 1.0 - rise)
-    points = np.where(lowering[:, None], walk.target_world, walk.feet)
-    return rising | lowering, points
+    _, lowering, kept, _ = _masks(walk, rise)
+    return kept, np.where(lowering[:, None], walk.target_world, walk.feet)
 
 
 def hold_in_world(walk: Walk, ground: Ground, rise: float) -> None:
@@ -265,9 +288,7 @@ def hold_in_world(walk: Walk, ground: Ground, rise: float) -> None:
     between, the target moves with the body and stays on the ground under
     it.
     """
-    swing = ~walk.contact & walk.active
-    lowering = swing & (walk.phase >= 1.0 - rise)
-    moving = swing & ~lowering
+    swing, _, _, moving = _masks(walk, rise)
     if moving.any():
         walk.target_world[moving] = ground.world(walk.pose, walk.target_body[moving])
     walk.target_body[swing] = pose_to_body(walk.pose, walk.target_world[swing])
