@@ -1,0 +1,105 @@
+"""The gait's glue kernels against their plain-Python references (tests/reference.py)."""
+
+import numpy as np
+from hypothesis import given
+from hypothesis import strategies as st
+
+import pentapod_kin as pk
+from pentapod_kin import frames
+from pentapod_kin.gait import Planner, simulate
+from pentapod_kin.gait.footholds import (
+    best_duty,
+    chord_halves,
+    foothold_candidates,
+    stance_times,
+)
+from pentapod_kin.gait.swing import swing_masks
+
+from . import reference
+
+ROBOT = pk.Robot()
+P = Planner(ROBOT, 0.01).params
+STEP, TOL = P.lookahead_step, P.lookahead_tolerance
+#: The march brackets the boundary to TOL; the two IKs may disagree on a point
+#: within round-off of it, which moves a bracket by at most one more TOL.
+ROOM_TOL = 2 * TOL
+#: Feet mid-walk, body frame: every 10th state of a short walk.
+WALK = simulate(ROBOT, np.tile([0.1, 0.04, 0.3], (300, 1)))
+STATES = range(0, 301, 10)
+
+commands = st.tuples(st.floats(-0.3, 0.3), st.floats(-0.3, 0.3), st.floats(-1.0, 1.0))
+
+
+def feet_body(k):
+    return frames.world_to_body(WALK.body[k], WALK.feet[k])
+
+
+@given(k=st.sampled_from(STATES), command=commands, only=st.integers(-1, ROBOT.n_legs - 1))
+def test_stance_times_match_the_reference(k, command, only):
+    fb = np.ascontiguousarray(feet_body(k))
+    got = np.empty(ROBOT.n_legs)
+    stance_times(fb, np.array(command), only, ROBOT._params, P.lift_height, STEP, TOL,
+                 P.foothold_margin, got)
+    want = reference.stance_times(ROBOT, fb.tolist(), command, only, P.lift_height, STEP,
+                                  TOL, P.foothold_margin)
+    speed = np.hypot(-command[0] + command[2] * fb[:, 1], -command[1] - command[2] * fb[:, 0])
+    np.testing.assert_array_equal(np.isinf(got), np.isinf(want))
+    finite = np.isfinite(want)
+    assert np.all(np.abs(got[finite] - np.array(want)[finite]) <= ROOM_TOL / speed[finite])
+
+
+@given(leg=st.integers(0, ROBOT.n_legs - 1), angle=st.floats(-np.pi, np.pi),
+       dz=st.floats(-0.02, 0.02))
+def test_chord_halves_match_the_reference(leg, angle, dz):
+    neutral = ROBOT.neutral_feet[leg] + [0.0, 0.0, dz]
+    along = np.array([np.cos(angle), np.sin(angle)])
+    offsets = np.linspace(-1.0, 1.0, P.chord_count)
+    bases, half = np.empty((offsets.size, 2)), np.empty(offsets.size)
+    chord_halves(ROBOT._params, leg, neutral, along, offsets, P.chord_span, P.lift_height,
+                 STEP, TOL, P.foothold_margin, bases, half)
+    want_bases, want_half = reference.chord_halves(ROBOT, leg, neutral.tolist(), along.tolist(),
+                                                   offsets.tolist(), P.chord_span,
+                                                   P.lift_height, STEP, TOL, P.foothold_margin)
+    np.testing.assert_allclose(bases, want_bases, rtol=0, atol=1e-15)
+    np.testing.assert_allclose(half, want_half, rtol=0, atol=ROOM_TOL)
+
+
+@given(seed=st.integers(0, 2**32 - 1))
+def test_foothold_candidates_and_best_duty_match_the_reference(seed):
+    rng = np.random.default_rng(seed)
+    k = 9
+    half = rng.uniform(-0.01, 0.04, k)
+    bases = rng.uniform(-0.2, 0.2, (k, 2))
+    along = np.array([0.6, 0.8])
+    touch, halves = np.empty((2 * k, 3)), np.empty(2 * k)
+    foothold_candidates(half, bases, along, -0.1, 0.6, touch, halves)
+    want = [(h, b) for h, b in zip(list(half) + list(0.6 * half), list(bases) * 2, strict=True)]
+    np.testing.assert_array_equal(halves, [h for h, _ in want])
+    np.testing.assert_allclose(touch[:, :2], [b - h * along for h, b in want], rtol=0,
+                               atol=1e-16)
+    assert np.all(touch[:, 2] == -0.1)
+    swing = rng.uniform(-0.1, 0.5, 2 * k)
+    level = rng.random(2 * k) > 0.2
+    command = rng.uniform(-0.2, 0.2, 3)
+    got = best_duty(halves, touch, swing, level, command)
+    assert got == reference.best_duty(halves.tolist(), touch.tolist(), swing.tolist(),
+                                      level.tolist(), command.tolist())
+
+
+def test_best_duty_finds_none_when_nothing_is_fit():
+    touch = np.zeros((2, 3))
+    assert best_duty(np.array([-1.0, 0.02]), touch, np.array([0.3, -1.0]),
+                     np.ones(2, dtype=bool), np.array([0.1, 0.0, 0.0])) == -1
+
+
+@given(seed=st.integers(0, 2**32 - 1), rise=st.sampled_from([0.15, 0.2, 0.5]))
+def test_swing_masks_match_the_reference(seed, rise):
+    rng = np.random.default_rng(seed)
+    n = 6
+    contact, active = rng.random(n) > 0.5, rng.random(n) > 0.2
+    phase = np.where(contact, 0.0, rng.choice([0.0, rise, 0.5, 1.0 - rise, 0.99], n))
+    out = np.empty((4, n), dtype=bool)
+    swing_masks(contact, active, phase, rise, out)
+    assert out.tolist() == reference.swing_masks(contact.tolist(), active.tolist(),
+                                                 phase.tolist(), rise)
+
