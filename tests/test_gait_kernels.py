@@ -14,6 +14,7 @@ from pentapod_kin.gait.footholds import (
     stance_times,
 )
 from pentapod_kin.gait.swing import swing_masks
+from pentapod_kin.gait.walk import all_down
 
 from . import reference
 
@@ -98,8 +99,13 @@ def test_swing_masks_match_the_reference(seed, rise):
     n = 6
     contact, active = rng.random(n) > 0.5, rng.random(n) > 0.2
     phase = np.where(contact, 0.0, rng.choice([0.0, rise, 0.5, 1.0 - rise, 0.99], n))
-    out = np.empty((4, n), dtype=bool)
-    swing_masks(contact, active, phase, rise, out)
-    assert out.tolist() == reference.swing_masks(contact.tolist(), active.tolist(),
-                                                 phase.tolist(), rise)
+    feet, target = rng.normal(size=(n, 3)), rng.normal(size=(n, 3))
+    out, points = np.empty((4, n), dtype=bool), np.empty((n, 3))
+    moving = swing_masks(contact, active, phase, rise, feet, target, out, points)
+    want = reference.swing_masks(contact.tolist(), active.tolist(), phase.tolist(), rise)
+    assert out.tolist() == want
+    assert moving == sum(want[3])
+    np.testing.assert_array_equal(points, np.where(np.array(want[1])[:, None], target, feet))
+    assert all_down(contact, active) == all(c or not a for c, a in zip(contact, active,
+                                                                          strict=True))
 

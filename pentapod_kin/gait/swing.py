@@ -243,14 +243,18 @@ def start_swing(walk: Walk, leg: int, target: np.ndarray, lift: float) -> None:
 
 
 @njit(**JIT)
-def swing_masks(contact: _B, active: _B, phase: _F, rise: float, out: _B) -> None:
-    """Classify the feet: ``out`` ``(4, n)`` = swing, lowered, held, moving across.
+def swing_masks(contact: _B, active: _B, phase: _F, rise: float, feet: _F, target_world: _F,
+                out: _B, points: _F) -> int:
+    """Classify the feet, ``out`` ``(4, n)`` = swing, lowered, held, moving across.
 
     A swing foot is held over a world point while it rises (phase at most
-    ``rise``) or is lowered (phase at least ``1 - rise``), and moves across
-    with the body otherwise.
+    ``rise``), over where it is, or is lowered (phase at least ``1 - rise``),
+    over its touchdown point ``target_world``; it moves across with the body
+    in between. ``points`` ``(n, 3)`` gets the touchdown point of a lowered
+    foot and ``feet`` elsewhere. Returns how many feet move across.
     """
     low = 1.0 - rise
+    moving = 0
     for leg in range(contact.size):
         swing = not contact[leg] and active[leg]
         lowering = swing and phase[leg] >= low
@@ -259,13 +263,19 @@ def swing_masks(contact: _B, active: _B, phase: _F, rise: float, out: _B) -> Non
         out[1, leg] = lowering
         out[2, leg] = rising or lowering
         out[3, leg] = swing and not lowering
+        moving += swing and not lowering
+        for k in range(3):
+            points[leg, k] = target_world[leg, k] if lowering else feet[leg, k]
+    return moving
 
 
-def _masks(walk: Walk, rise: float) -> np.ndarray:
-    """:func:`swing_masks` of the walk's feet now."""
-    out = np.empty((4, walk.contact.size), dtype=np.bool_)
-    swing_masks(walk.contact, walk.active, walk.phase, rise, out)
-    return out
+def _masks(walk: Walk, rise: float) -> tuple[np.ndarray, np.ndarray, int]:
+    """:func:`swing_masks` of the walk's feet now: masks, held points, how many move."""
+    n = walk.contact.size
+    out, points = np.empty((4, n), dtype=np.bool_), np.empty((n, 3))
+    moving = swing_masks(walk.contact, walk.active, walk.phase, rise, walk.feet,
+                         walk.target_world, out, points)
+    return out, points, moving
 
 
 def held(walk: Walk, rise: float) -> tuple[np.ndarray, np.ndarray]:
@@ -274,8 +284,8 @@ def held(walk: Walk, rise: float) -> tuple[np.ndarray, np.ndarray]:
     A rising foot is kept over where it is, a lowered one over its
     touchdown point (see :func:`hold_in_world`).
     """
-    _, lowering, kept, _ = _masks(walk, rise)
-    return kept, np.where(lowering[:, None], walk.target_world, walk.feet)
+    masks, points, _ = _masks(walk, rise)
+    return masks[2], points
 
 
 def hold_in_world(walk: Walk, ground: Ground, rise: float) -> None:
@@ -288,10 +298,10 @@ def hold_in_world(walk: Walk, ground: Ground, rise: float) -> None:
     between, the target moves with the body and stays on the ground under
     it.
     """
-    swing, _, _, moving = _masks(walk, rise)
-    if moving.any():
-        walk.target_world[moving] = ground.world(walk.pose, walk.target_body[moving])
-    walk.target_body[swing] = pose_to_body(walk.pose, walk.target_world[swing])
+    masks, _, moving = _masks(walk, rise)
+    if moving:
+        walk.target_world[masks[3]] = ground.world(walk.pose, walk.target_body[masks[3]])
+    walk.target_body[masks[0]] = pose_to_body(walk.pose, walk.target_world[masks[0]])
 
 
 def sense_touchdown(walk: Walk, sensed: np.ndarray, rise: float) -> None:

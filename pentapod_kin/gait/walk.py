@@ -2,17 +2,30 @@
 
 Feet and body pose are in the world frame; swing targets and swing feet in
 the body frame (they are carried by the body while in the air). Nothing here
-computes: it is the shared memory of :class:`~pentapod_kin.gait.Planner`, its
-stepping strategy, its footholds and its swings.
+computes beyond a mask test: it is the shared memory of
+:class:`~pentapod_kin.gait.Planner`, its stepping strategy, its footholds and
+its swings.
 """
 
 from __future__ import annotations
 
 import numpy as np
+from numba import njit
+from numpy.typing import NDArray
 
+from .._core._config import JIT
 from ..frames import pose_rotation, pose_to_body
 
-__all__ = ["Walk"]
+__all__ = ["Walk", "all_down"]
+
+
+@njit(**JIT)
+def all_down(contact: NDArray[np.bool_], active: NDArray[np.bool_]) -> bool:
+    """Whether every working foot is in contact (a few NumPy calls' work, one call)."""
+    for leg in range(contact.size):
+        if active[leg] and not contact[leg]:
+            return False
+    return True
 
 
 class Walk:
@@ -91,7 +104,7 @@ class Walk:
 
     def all_down(self) -> bool:
         """Whether every working foot is on the ground."""
-        return bool((self.contact | ~self.active).all())
+        return bool(all_down(self.contact, self.active))
 
     def swing_start(self, leg: int) -> np.ndarray:
         """Where a swing of ``leg`` starts from: the swing foot, or the stance foot (body frame)."""
