@@ -67,6 +67,9 @@ _SETTLED = 1e-9
 
 def as_command(command: Any) -> np.ndarray:
     """``command`` as a finite float64 ``(3,)`` array, else ValueError naming it."""
+    if (type(command) is tuple and len(command) == 3 and all(type(v) is float for v in command)
+            and all(map(math.isfinite, command))):
+        return np.array(command)  # a joystick's tuple each tick: the checks below, faster
     try:
         c = np.asarray(command, dtype=np.float64)
     except (TypeError, ValueError) as exc:
