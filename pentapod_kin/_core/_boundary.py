@@ -99,16 +99,6 @@ def boundary_distance_kernel(feet, directions, p, step, tol, out):
             )
 
 
-@njit(**JIT)
-def boundary_distance_one_leg_kernel(feet, directions, p, leg, step, tol, out):
-    """Distances ``(M,)`` of one leg's feet ``(M, 3)`` along directions ``(M, 2)``."""
-    for k in range(feet.shape[0]):
-        out[k] = boundary_distance_leg(
-            feet[k, 0], feet[k, 1], feet[k, 2], directions[k, 0], directions[k, 1],
-            p, leg, step, tol,
-        )
-
-
 _ARRAY2 = types.Array(types.float64, 2, "C")
 _ARRAY2_READONLY = types.Array(types.float64, 2, "C", readonly=True)
 
