@@ -10,6 +10,7 @@ import importlib
 import json
 import math
 import os
+import re
 
 import numpy as np
 import pytest
@@ -246,7 +247,8 @@ def test_cli_json_prints_one_object_with_the_keys(physics, capsys):
 
 
 @pytest.mark.parametrize("argv", [["--servo", "XYZ"], ["--seconds", "-1"], ["--friction", "0"],
-                                  ["--out", "run.png"], ["--disabled-legs", "9"]])
+                                  ["--out", "run.png"], ["--out", "run.webm"],
+                                  ["--disabled-legs", "9"]])
 def test_cli_bad_input_is_one_line_and_status_2(physics, capsys, argv):
     from pentapod_kin.cli import main
 
@@ -255,15 +257,45 @@ def test_cli_bad_input_is_one_line_and_status_2(physics, capsys, argv):
     assert err.count("\n") == 1 and err.startswith("pentapod-kin: error:")
 
 
-def test_cli_renders_a_gif(physics, tmp_path):
+@pytest.mark.parametrize(("name", "magic"), [("run.gif", (0, b"GIF8")), ("run.mp4", (4, b"ftyp"))])
+def test_cli_renders_an_animation_by_its_suffix(physics, tmp_path, name, magic):
     import subprocess
     import sys
 
-    env = {**os.environ, "MUJOCO_GL": "osmesa"}
+    # this checkout's package, whatever is installed
+    root = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+    env = {**os.environ, "MUJOCO_GL": "osmesa",
+           "PYTHONPATH": os.pathsep.join([root, os.environ.get("PYTHONPATH", "")])}
     run = subprocess.run([sys.executable, "-m", "pentapod_kin", "physics", "--seconds", "0.5",
-                          "--out", "run.gif"], cwd=tmp_path, env=env, capture_output=True,
+                          "--out", name], cwd=tmp_path, env=env, capture_output=True,
                          text=True, timeout=120, check=False)
     assert run.returncode == 0, run.stderr[-2000:]
-    gif = tmp_path / "run.gif"
-    assert gif.read_bytes()[:4] == b"GIF8" and gif.stat().st_size > 10_000
+    out = tmp_path / name
+    at, head = magic
+    assert out.read_bytes()[at:at + 4] == head and out.stat().st_size > 10_000
     assert "rendering: 100%|#" in run.stderr
+    frames = int(re.search(rf"wrote {name} \((\d+) frames", run.stdout).group(1))
+    assert frames == 8  # 0.5 s at 15 frames a second, the start included
+    if name.endswith(".mp4"):
+        # read back by ffmpeg: every frame, at the renderer's 480 x 360, 15 fps
+        import imageio_ffmpeg
+
+        assert imageio_ffmpeg.count_frames_and_secs(str(out))[0] == frames
+        reader = imageio_ffmpeg.read_frames(str(out))
+        meta, first = next(reader), next(reader)
+        reader.close()
+        assert tuple(meta["size"]) == (480, 360) and meta["fps"] == pytest.approx(15)
+        assert len(first) == 480 * 360 * 3
+
+
+
+def test_render_animation_checks_suffix_and_size_before_rendering(physics, tmp_path):
+    robot = pk.Robot()
+    run = physics.closed_loop(robot, np.tile([0.1, 0.0, 0.0], (5, 1)))
+    with pytest.raises(ValueError, match=r"even, got 161 x 120"):
+        physics.render_animation(run, robot, str(tmp_path / "run.mp4"), width=161, height=120)
+    with pytest.raises(ValueError, match=r"\.gif or \.mp4, got '.*run\.avi'"):
+        physics.render_animation(run, robot, str(tmp_path / "run.avi"))
+    with pytest.raises(ValueError, match="fps"):
+        physics.render_animation(run, robot, str(tmp_path / "run.MP4"), fps=0.0)
+    assert not list(tmp_path.iterdir())

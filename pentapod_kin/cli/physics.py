@@ -5,6 +5,7 @@ from __future__ import annotations
 import argparse
 import json
 import math
+from pathlib import Path
 from typing import Any
 
 import numpy as np
@@ -32,7 +33,8 @@ def add_parser(subparsers: argparse._SubParsersAction,
                    help="sliding friction coefficient of feet and ground")
     p.add_argument("--disabled-legs", type=int, nargs="+", default=(), metavar="LEG",
                    help="legs out of use: the others crawl")
-    p.add_argument("--out", metavar="FILE.gif", help="write an offscreen animation")
+    p.add_argument("--out", metavar="FILE.gif|FILE.mp4",
+                   help="write an offscreen animation: GIF or MP4 (H.264), by the suffix")
     p.add_argument("--view", action="store_true",
                    help="replay the run in MuJoCo's interactive viewer (needs a display)")
     p.add_argument("--json", action="store_true",
@@ -64,8 +66,9 @@ def cmd_physics(args: argparse.Namespace, robot: Robot) -> None:
 
     if args.seconds <= 0:
         raise CliError(f"--seconds must be positive, got {args.seconds}")
-    if args.out is not None and not args.out.endswith(".gif"):
-        raise CliError(f"--out must name a .gif file, got {args.out!r}")
+    if args.out is not None and Path(args.out).suffix.lower() not in physics.ANIMATION_SUFFIXES:
+        raise CliError(f"--out must name a {' or '.join(physics.ANIMATION_SUFFIXES)} file, "
+                       f"got {args.out!r}")
     ticks = int(round(args.seconds / 0.01))
     try:
         robot = crawl_robot(robot, args.disabled_legs)
@@ -93,8 +96,8 @@ def cmd_physics(args: argparse.Namespace, robot: Robot) -> None:
               f"; checks: {'pass' if not summary['failures'] else ', '.join(summary['failures'])}")
     if args.out is not None:
         try:
-            frames = physics.render_gif(run, robot, args.out, terrain=args.terrain,
-                                        progress=ProgressBar("rendering"))
+            frames = physics.render_animation(run, robot, args.out, terrain=args.terrain,
+                                              progress=ProgressBar("rendering"))
         except OSError as exc:
             raise CliError(f"cannot write {args.out}: {exc}") from None
         if not args.json:

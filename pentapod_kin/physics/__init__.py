@@ -1,7 +1,7 @@
 """The gait in MuJoCo: position servos, pinned contact settings, terrain, open and closed loop.
 
-Needs the ``physics`` extra (``pip install '.[physics]'``: MuJoCo, and Pillow
-for animations). The package imports without it, and the servo model
+Needs the ``physics`` extra (``pip install '.[physics]'``: MuJoCo, Pillow for
+GIFs and imageio-ffmpeg for MP4s). The package imports without it, and the servo model
 (:mod:`~pentapod_kin.physics.servo_model`) works without it; MuJoCo is
 imported when a scene is first built.
 
@@ -15,19 +15,20 @@ imported when a scene is first built.
   body pose fed back;
 - :class:`PhysicsRun`: per-tick arrays and :meth:`~PhysicsRun.summary`,
   :meth:`~PhysicsRun.failures` (the report's qualification, :data:`LIMITS`);
-- :func:`render_gif`: an offscreen animation.
+- :func:`render_animation`: an offscreen animation, GIF or MP4 by the file's
+  suffix (:func:`render_gif` always GIF).
 
 >>> from pentapod_kin.physics import servo_model
 >>> servo_model("SG90").servo.name
 'SG90'
 """
 
-from .render import render_frames, render_gif
+from .render import ANIMATION_SUFFIXES, render_animation, render_frames, render_gif
 from .results import LIMITS, PhysicsRun, stance_phases
 from .runs import closed_loop, open_loop
 from .scene import CONTACT, Scene, build_scene
 from .servo_model import ServoModel, rated_step_time, servo_model
 
-__all__ = ["CONTACT", "LIMITS", "PhysicsRun", "Scene", "ServoModel", "build_scene",
-           "closed_loop", "open_loop", "rated_step_time", "render_frames", "render_gif",
-           "servo_model", "stance_phases"]
+__all__ = ["ANIMATION_SUFFIXES", "CONTACT", "LIMITS", "PhysicsRun", "Scene", "ServoModel",
+           "build_scene", "closed_loop", "open_loop", "rated_step_time", "render_animation",
+           "render_frames", "render_gif", "servo_model", "stance_phases"]
