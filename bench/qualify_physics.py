@@ -7,13 +7,17 @@ against flat ground, each single disabled leg crawling, the watchdog stop),
 closed loop on the default robot, for DS3218, MG996R and SG90-class servos.
 Prints one Markdown table row per case (a few minutes a servo)::
 
-    python bench/qualify_physics.py [SERVO ...]
+    python bench/qualify_physics.py [SERVO ...] [--servo-speed RAD_S]
+
+``--servo-speed`` plans for servos that slower (``Robot(servo_speed=...)``;
+5.236 rad/s is 0.2 s per 60 deg).
 """
 
-import sys
+import argparse
 
 import numpy as np
 
+import pentapod_kin as pk
 from pentapod_kin.physics.qualification import CASES, run_case
 
 COLUMNS = ("case", "planned", "achieved", "heading err deg", "roll/pitch deg",
@@ -44,18 +48,24 @@ def row(name, run):
     return "| " + " | ".join(cells) + " |"
 
 
-def main(servos):
+def main(servos, servo_speed=None):
+    robot = pk.Robot() if servo_speed is None else pk.Robot(servo_speed=servo_speed)
     for servo in servos:
-        print(f"\n{servo}\n\n| " + " | ".join(COLUMNS) + " |\n|" + "---|" * len(COLUMNS))
+        print(f"\n{servo}, planned at {robot.servo_speed:.3f} rad/s\n\n| " + " | ".join(COLUMNS)
+              + " |\n|" + "---|" * len(COLUMNS))
         for name in CASES:
-            run = run_case(name, servo)
+            run = run_case(name, servo, robot=robot)
             print(row(name, run), flush=True)
             if name == "blocks-20mm":
                 flat = run_case(CASES[name].__class__(name, CASES[name].segments,
-                                                      CASES[name].seconds), servo)
+                                                      CASES[name].seconds), servo, robot=robot)
                 print(f"|  blocks time against flat ground: {progress(flat) / progress(run):.2f}"
                       " (the rule: at most 1.25) |", flush=True)
 
 
 if __name__ == "__main__":
-    main(sys.argv[1:] or ["DS3218", "MG996R", "SG90"])
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("servos", nargs="*", default=["DS3218", "MG996R", "SG90"])
+    parser.add_argument("--servo-speed", type=float, help="Robot.servo_speed, rad/s")
+    args = parser.parse_args()
+    main(args.servos, args.servo_speed)

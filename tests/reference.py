@@ -404,3 +404,20 @@ def bound_stream(src):
     n = len(src) // 3
     x, y, z = (np.asarray(src[k * n:(k + 1) * n], dtype=float) for k in range(3))
     return np.concatenate([x + 1.0, y + 1.0, z + 1.0]), x > y, x + y > z
+
+
+def acceleration_scale(twist, velocity, linear, angular, samples=20001):
+    """Largest sampled s in [0, 1] with |s (vx, vy) - v| <= linear and |s wz - w| <= angular.
+
+    Where no s keeps a limit, the s that changes that part least (sampled).
+    """
+    s = np.linspace(0.0, 1.0, samples)
+    best = 1.0
+    for part, limit in (([0, 1], linear), ([2], angular)):
+        t, v = np.asarray(twist)[part], np.asarray(velocity)[part]
+        if not np.any(t):
+            continue
+        change = np.linalg.norm(s[:, None] * t - v, axis=1)
+        ok = change <= limit
+        best = min(best, s[ok].max() if ok.any() else s[np.argmin(change)])
+    return best

@@ -22,7 +22,7 @@ from pentapod_kin.gait import (
     sit_down,
     stand_up,
 )
-from pentapod_kin.gait.body_motion import body_kernel
+from pentapod_kin.gait.body_motion import acceleration_scale, body_kernel
 from pentapod_kin.gait.params import RELATIVE
 from pentapod_kin.gait.swing import swing_point, swing_time
 
@@ -74,6 +74,7 @@ def test_lengths_scale_with_the_leg():
     ({"attitude": "tilted"}, "attitude must be one of"),
     ({"fractions": {"nope": 1.0}}, "fractions must map scaled field names"),
     ({"fractions": {"min_margin": 0.0}}, r"fractions\['min_margin'\] must be a positive"),
+    ({"max_acceleration": 0.0}, "max_acceleration must be a positive finite number, got 0.0"),
 ])
 def test_params_refuse_bad_values_naming_them(changes, message):
     with pytest.raises(ValueError, match=message):
@@ -277,3 +278,29 @@ def test_body_kernel_matches_reference(seed):
     want = reference.body_scale(ROBOT, pose, twist, DT, feet, contact, angles, max_step, 0.01,
                                 0.03, 12)
     assert scale == want
+
+
+@settings(max_examples=200, deadline=None, derandomize=True)
+@given(st.lists(st.integers(-3000, 3000).map(lambda i: i * 1e-4), min_size=6, max_size=6),
+       st.floats(0.001, 0.05))
+def test_acceleration_scale_matches_reference(values, limit):
+    twist, velocity = np.array(values[:3]), np.array(values[3:])
+    got = acceleration_scale(twist, velocity, limit, 10 * limit)
+    want = reference.acceleration_scale(twist, velocity, limit, 10 * limit)
+    assert got == pytest.approx(want, abs=1e-4)  # the reference samples s every 5e-5
+    # it never asks more than the twist, nor a negative one
+    assert 0.0 <= got <= 1.0
+
+
+def test_max_acceleration_spreads_a_start_and_is_off_by_default():
+    """From a stand the body reaches 0.1 m/s in 0.05 s at 2 m/s^2, not in one tick."""
+    command = np.tile([0.1, 0.0, 0.0], (60, 1))
+    free = simulate(ROBOT, command)
+    limited = simulate(ROBOT, command, params=GaitParams(max_acceleration=2.0))
+    speed = np.hypot(*np.diff(limited.body[:, :2], axis=0).T) / DT
+    assert np.diff(speed).max() <= 2.0 * DT + 1e-9
+    assert speed[0] == pytest.approx(0.02) and speed[4] == pytest.approx(0.1)
+    assert np.hypot(*np.diff(free.body[:2, :2], axis=0).T)[0] / DT == pytest.approx(0.1)
+    # the default is no limit: the planner as it always was
+    unset = simulate(ROBOT, command, params=GaitParams(max_acceleration=None))
+    np.testing.assert_array_equal(unset.body, free.body)

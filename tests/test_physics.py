@@ -191,6 +191,26 @@ def test_the_default_robot_qualifies_in_physics(physics, name):
         assert np.hypot(*(tail[-1] - tail[0])) < 1e-3  # stopped, standing
 
 
+def test_the_full_incline_maneuver_qualifies(physics):
+    """Up, across and down the 10% slope and turning, 10 s: the body's acceleration limited."""
+    from pentapod_kin.physics.qualification import run_case
+
+    _, failures = _check(run_case("incline-10pct"), "incline-10pct, 10 s")
+    assert failures == []
+
+
+def test_the_qualification_limits_the_bodys_acceleration(physics):
+    """A start in one tick slips the incline's lightly loaded feet over 10 mm (docs/physics.md)."""
+    from pentapod_kin.physics.qualification import CASES, MAX_ACCELERATION, run_case
+
+    case = CASES["incline-10pct"]
+    run = run_case(case)
+    speed = np.hypot(*np.diff(run.planned_body[:, :2], axis=0).T) / run.dt
+    assert np.diff(speed).max() <= MAX_ACCELERATION * run.dt + 1e-9
+    unlimited = physics.closed_loop(pk.Robot(), case.commands(), terrain=case.terrain)
+    assert unlimited.summary()["slip_max_mm"] > 10
+
+
 def robot_radius():
     return pk.Robot().body_radius
 
@@ -203,8 +223,8 @@ def test_blocks_up_to_20mm_qualify_for_the_first_seconds(physics):
 
 
 @pytest.mark.xfail(reason="the full blocks maneuver closed loop: slip over 10 mm, and the "
-                          "planner's contact sensing stops the walk after 7 s (docs/physics.md)",
-                   strict=True)
+                          "planner's height drifts from the body's until a foot stands too high "
+                          "to lift and the walk stops (docs/physics.md)", strict=True)
 def test_the_full_blocks_maneuver_qualifies(physics):
     from pentapod_kin.physics.qualification import run_case
 

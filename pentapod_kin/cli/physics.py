@@ -1,4 +1,8 @@
-"""``pentapod-kin physics``: walk at a constant command in MuJoCo, closed loop; figures or JSON."""
+"""``pentapod-kin physics``: walk at a constant command in MuJoCo, closed loop; figures or JSON.
+
+The gait is the qualification's (:func:`~pentapod_kin.physics.qualification.physical_params`:
+the body's acceleration limited).
+"""
 
 from __future__ import annotations
 
@@ -63,6 +67,7 @@ def cmd_physics(args: argparse.Namespace, robot: Robot) -> None:
     """Walk closed loop in the simulator; print the figures (or JSON), render or view."""
     from .. import physics
     from ..gait import crawl_robot
+    from ..physics.qualification import physical_params
 
     if args.seconds <= 0:
         raise CliError(f"--seconds must be positive, got {args.seconds}")
@@ -75,7 +80,8 @@ def cmd_physics(args: argparse.Namespace, robot: Robot) -> None:
         run = physics.closed_loop(robot, np.tile([args.vx, args.vy, args.wz], (ticks, 1)),
                                   servo=args.servo, terrain=args.terrain,
                                   friction=args.friction,
-                                  disabled_legs=tuple(args.disabled_legs))
+                                  disabled_legs=tuple(args.disabled_legs),
+                                  params=physical_params(tuple(args.disabled_legs)))
     except (ValueError, TypeError) as exc:
         raise CliError(str(exc)) from None
     except ImportError as exc:  # pragma: no cover - the extra is installed in CI

@@ -1,5 +1,9 @@
 """How far the body may move this tick: every limit checked, the motion scaled down to fit.
 
+Before the kernel, :func:`acceleration_scale` caps how much of the twist may
+be asked at all, so that the body speeds up no faster than the gait's
+``max_acceleration``.
+
 Each tick the planner asks for a body twist (and, on uneven ground, a change
 of height and attitude: the settle; and, posing, a change of the body's pose
 offset: the step, see :mod:`~pentapod_kin.gait.posing`). :func:`body_kernel` finds the largest
@@ -36,6 +40,29 @@ _Rows = tuple[float, float, float, float, float, float, float, float, float]
 
 #: Samples of a posed swing foot's straight way to its target, checked per trial.
 _WAY_SAMPLES = 8
+
+
+def acceleration_scale(twist: _F, velocity: _F, linear: float, angular: float) -> float:
+    """Largest scale in [0, 1] of ``twist`` that changes ``velocity`` by at most the limits.
+
+    ``twist`` and ``velocity`` are ``(vx, vy, wz)``; the change of ``(vx, vy)``
+    may be at most ``linear`` long, that of ``wz`` at most ``angular``. Only
+    speeding up is capped: when no scale keeps a limit (the twist turns away
+    from the velocity), the scale that changes it least is taken, so a stop or
+    a turn of direction is never delayed.
+    """
+    scale = 1.0
+    for part, limit in ((slice(0, 2), linear), (slice(2, 3), angular)):
+        t, v = twist[part], velocity[part]
+        tt = float(t @ t)
+        if tt == 0.0:
+            continue
+        # |s t - v| <= limit: s up to the larger root of the quadratic, if it has one
+        b = float(t @ v)
+        disc = b * b - tt * (float(v @ v) - limit * limit)
+        top = (b + math.sqrt(disc)) / tt if disc >= 0.0 else b / tt
+        scale = min(scale, top)
+    return min(max(scale, 0.0), 1.0)
 
 
 @njit(**JIT)

@@ -153,6 +153,15 @@ class GaitParams:
         Posing: fastest the body's pose offset translates (each axis).
     pose_rate : float, default 0.5
         Posing: fastest its roll, pitch and yaw change, rad/s.
+    max_acceleration : float or None, default None
+        Fastest the body may speed up, m/s^2 (its turning rate at this over
+        ``robot.body_radius``, the rim's acceleration): each tick the twist
+        asked is scaled down so that the body's velocity changes by at most
+        ``max_acceleration * dt``. Slowing down is left to the limits of
+        the body kernel (a stop stays a stop). None: no limit, the
+        kinematic gait, which starts at full speed in one tick. A real robot
+        needs one: every start in a tick is an impulse the feet must carry by
+        friction (see :doc:`physics`).
     fractions : mapping of str to float, default :data:`RELATIVE`
         The fraction of ``L`` that :meth:`for_robot` gives each scaled field
         left None (names missing from the mapping keep their default).
@@ -207,13 +216,14 @@ class GaitParams:
     escape_step: float | None = None
     pose_speed: float | None = None
     pose_rate: float = 0.5
+    max_acceleration: float | None = None
     fractions: Mapping[str, float] = field(default_factory=lambda: RELATIVE, hash=False)
 
     def __post_init__(self) -> None:
         object.__setattr__(self, "fractions", _check_fractions(self.fractions))
         for name, rule in _RULES.items():
             value = getattr(self, name)
-            if value is None and name in self.fractions:
+            if value is None and (name in self.fractions or name in _OPTIONAL):
                 continue
             object.__setattr__(self, name, rule(value, name))
         if self.chord_count % 2 == 0:
@@ -371,6 +381,10 @@ _RULES: dict[str, Callable[[Any, str], Any]] = {
     "escape_step": _positive_length,
     "pose_speed": _positive_length,
     "pose_rate": positive,
+    "max_acceleration": positive,
 }
+
+#: Fields that may stay None (no limit), not scaled.
+_OPTIONAL = frozenset({"max_acceleration"})
 
 assert set(_RULES) | {"fractions"} == {f.name for f in dataclasses.fields(GaitParams)}

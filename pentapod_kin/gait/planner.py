@@ -12,8 +12,9 @@ Per tick (:meth:`Planner.step`), data flows one way:
 5. on uneven ground the body's height and attitude settle towards the plane
    of the feet (:mod:`~pentapod_kin.gait.ground`);
 6. the body kernel (:mod:`~pentapod_kin.gait.body_motion`) moves the body as
-   far along that twist (and its pose offset towards the one asked,
-   :mod:`~pentapod_kin.gait.posing`) as every limit allows;
+   far along that twist (capped first by ``max_acceleration``, if set; and
+   its pose offset towards the one asked, :mod:`~pentapod_kin.gait.posing`)
+   as every limit allows;
 7. the swing kernel (:mod:`~pentapod_kin.gait.swing`) advances every foot in
    the air as far as its servos allow;
 8. the stability margin is taken (:mod:`~pentapod_kin.gait.stability`).
@@ -33,7 +34,7 @@ from .._scalars import leg_indices, positive, real
 from ..frames import pose_rotation
 from ..robot import Robot
 from ..terrain import Terrain
-from .body_motion import body_kernel
+from .body_motion import acceleration_scale, body_kernel
 from .crawl import Crawl
 from .footholds import Footholds
 from .ground import Ground
@@ -426,6 +427,11 @@ command_timeout, touchdown_speed : optional
             self._footholds.replan(w, self._stepping.chord_rule)
         self._stepping.plan_lifts(w, command)
         twist = self._stepping.twist(w, command)
+        if p.max_acceleration is not None:
+            # speed up no faster than max_acceleration (the rim's, turning)
+            limit = p.max_acceleration * self._dt
+            twist = twist * acceleration_scale(twist, w.velocity, limit,
+                                               limit / self._robot.body_radius)
         # on uneven ground, or feeling for it, or from an unsettled start,
         # the body settles over the feet
         if self._settling or sensed is not None:

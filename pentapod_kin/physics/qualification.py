@@ -18,18 +18,33 @@ import numpy as np
 
 from .. import terrain as _terrain
 from .._scalars import positive
-from ..gait import crawl_robot
+from ..gait import GaitParams, crawl_robot
 from ..robot import Robot
 from .results import PhysicsRun
 from .runs import closed_loop
 
-__all__ = ["CASES", "Case", "run_case"]
+__all__ = ["CASES", "MAX_ACCELERATION", "Case", "physical_params", "run_case"]
 
 #: The walking speed of the heading cases, m/s (the report's 100 mm/s).
 SPEED = 0.1
 
 #: The turning rate of the rotation cases, rad/s.
 TURN_RATE = 0.5
+
+#: The body's largest acceleration on the simulated robot, m/s^2
+#: (:attr:`GaitParams.max_acceleration <pentapod_kin.gait.GaitParams>`). A
+#: start in one tick (0 to 0.1 m/s in 10 ms, 10 m/s^2) is an impulse the stance
+#: feet must carry by friction, and a lightly loaded one slips under it. At
+#: ``a`` the centre of pressure moves ``h a / g`` from under the centre of mass
+#: (``h`` the 0.1 m standing height): 1 m/s^2 keeps that to the walk's 10 mm
+#: static margin. It takes 0.1 s to reach 0.1 m/s.
+MAX_ACCELERATION = 1.0
+
+
+def physical_params(disabled_legs: tuple[int, ...] = ()) -> GaitParams:
+    """Return the simulated robot's gait: the planner's, at :data:`MAX_ACCELERATION`."""
+    base = GaitParams.crawl() if disabled_legs else GaitParams()
+    return base.replace(max_acceleration=MAX_ACCELERATION)
 
 
 @dataclass(frozen=True)
@@ -99,7 +114,9 @@ CASES: dict[str, Case] = _cases()
 def run_case(case: Case | str, servo: Any = "DS3218", *, robot: Robot | None = None,
              seconds: float | None = None, friction: float = 0.9,
              dt: float = 0.01) -> PhysicsRun:
-    """Run one case closed loop (:func:`~pentapod_kin.physics.closed_loop`).
+    """Run one case closed loop (:func:`~pentapod_kin.physics.closed_loop`) and its gait.
+
+    The gait is :func:`physical_params`'s.
 
     Parameters
     ----------
@@ -134,4 +151,5 @@ def run_case(case: Case | str, servo: Any = "DS3218", *, robot: Robot | None = N
         received = np.arange(commands.shape[0]) < case.stop_after * commands.shape[0]
     return closed_loop(robot, commands, dt, servo=servo, terrain=case.terrain,
                        friction=friction, received=received,
-                       disabled_legs=case.disabled_legs)
+                       disabled_legs=case.disabled_legs,
+                       params=physical_params(case.disabled_legs))
