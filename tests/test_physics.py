@@ -232,8 +232,9 @@ def test_the_full_blocks_maneuver_qualifies(physics):
     assert failures == []
 
 
-@pytest.mark.xfail(reason="the four-legged crawl's 5 mm static margin is too thin under "
-                          "dynamics: it tilts over 5 deg and slips (docs/physics.md)", strict=True)
+@pytest.mark.xfail(reason="the four-legged crawl tilts over 5 deg and slips: its 5 mm margin, "
+                          "taken about the body origin 11 mm from the real centre of mass, is too "
+                          "thin under dynamics (docs/physics.md)", strict=True)
 def test_the_crawl_qualifies(physics):
     from pentapod_kin.physics.qualification import run_case
 
