@@ -222,9 +222,9 @@ def test_blocks_up_to_20mm_qualify_for_the_first_seconds(physics):
     assert failures == []
 
 
-@pytest.mark.xfail(reason="the full blocks maneuver closed loop: slip over 10 mm, and the "
-                          "planner's height drifts from the body's until a foot stands too high "
-                          "to lift and the walk stops (docs/physics.md)", strict=True)
+@pytest.mark.xfail(reason="the full blocks maneuver closed loop: slip over 10 mm and tilt over "
+                          "5 deg; the planner's height drifts from the body's, and a foot held "
+                          "too high to lift holds the walk up (docs/physics.md)", strict=True)
 def test_the_full_blocks_maneuver_qualifies(physics):
     from pentapod_kin.physics.qualification import run_case
 
