@@ -531,3 +531,20 @@ def swing_masks(contact, active, phase, rise):
     rising = [s and u <= rise for s, u in zip(swing, phase, strict=True)]
     return [swing, lowered, [r or d for r, d in zip(rising, lowered, strict=True)],
             [s and not d for s, d in zip(swing, lowered, strict=True)]]
+
+
+def acceleration_scale(twist, velocity, linear, angular, samples=20001):
+    """Largest sampled s in [0, 1] with |s (vx, vy) - v| <= linear and |s wz - w| <= angular.
+
+    Where no s keeps a limit, the s that changes that part least (sampled).
+    """
+    s = np.linspace(0.0, 1.0, samples)
+    best = 1.0
+    for part, limit in (([0, 1], linear), ([2], angular)):
+        t, v = np.asarray(twist)[part], np.asarray(velocity)[part]
+        if not np.any(t):
+            continue
+        change = np.linalg.norm(s[:, None] * t - v, axis=1)
+        ok = change <= limit
+        best = min(best, s[ok].max() if ok.any() else s[np.argmin(change)])
+    return best
