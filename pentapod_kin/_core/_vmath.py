@@ -8,6 +8,7 @@ becomes packed SIMD code. Both are accurate to a few units in the last place
 """
 
 import math
+from typing import Any
 
 import numpy as np
 from llvmlite import ir
@@ -174,8 +175,7 @@ def prefer_vector_width():
 
     Compiled, it sets the ``prefer-vector-width`` attribute of the LLVM
     function it is lowered into (the kernel, as the helpers it sits in are
-    inlined); llvmlite knows only a fixed list of attribute names, so the
-    string attribute goes into its set directly. From Python it does nothing.
+    inlined), through :func:`add_string_attribute`. From Python it does nothing.
     """
 
 
@@ -184,10 +184,39 @@ def _prefer_vector_width_jit():
     return lambda: _set_vector_width()
 
 
+#: The function attribute that :func:`prefer_vector_width` sets.
+VECTOR_WIDTH_ATTRIBUTE = f'"prefer-vector-width"="{VECTOR_BITS}"'
+
+
+def add_string_attribute(function: Any, attribute: str) -> bool:
+    """Add the quoted string attribute ``attribute`` to the llvmlite ``function``.
+
+    Numba has no option for the preferred vector width and llvmlite's
+    attribute set accepts only a fixed list of names, so the text goes into
+    the set directly (``set.add``), which llvmlite 0.4x writes out verbatim
+    among the function's other attributes. An llvmlite whose attribute set is
+    no longer a ``set``, or that would not write the text out as given, gets
+    nothing and no error: the kernel compiles at LLVM's default width (256
+    bits on AVX-512 CPUs). Returns whether the attribute was added.
+    """
+    attributes = getattr(function, "attributes", None)
+    if not isinstance(attributes, set):
+        return False
+    set.add(attributes, attribute)
+    try:  # llvmlite writes the set out through this: check that it still takes the text
+        written = attributes._to_list(function.ftype.return_type)
+    except Exception:  # noqa: BLE001 - any failure means this llvmlite cannot take it
+        written = ()
+    if attribute not in written:
+        set.discard(attributes, attribute)
+        return False
+    return True
+
+
 @intrinsic
 def _set_vector_width(typingctx):
     def codegen(context, builder, signature, args):
-        set.add(builder.function.attributes, f'"prefer-vector-width"="{VECTOR_BITS}"')
+        add_string_attribute(builder.function, VECTOR_WIDTH_ATTRIBUTE)
         return context.get_dummy_value()
 
     return types.none(), codegen
