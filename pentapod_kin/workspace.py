@@ -21,12 +21,9 @@ from numba import njit
 from numpy.typing import ArrayLike, NDArray
 
 from ._arrays import as_leg_batch, check_robot, is_pose_candidate
-from ._core._boundary import (
-    boundary_distance_kernel,
-    boundary_distance_pose_kernel,
-    solve_foot,
-)
+from ._core._boundary import solve_foot
 from ._core._config import JIT
+from ._core._exit import exit_distance_kernel, exit_distance_pose_kernel
 from ._core._frames import rotation_rows, to_body
 from ._core._params import PARAM_A, PARAM_B, PARAM_C, PARAM_HIP_X, PARAM_HIP_Y, PARAM_HIP_Z
 from ._scalars import non_negative
@@ -36,11 +33,8 @@ from .robot import Robot
 
 __all__ = ["boundary_distance", "pose_limits"]
 
-#: March step along the ray before bisection, metres. A part of the workspace
-#: thinner than this along the ray may be stepped over.
-SCAN_STEP = 0.002
-
-#: Bisection stops when the bracket is this narrow, metres (the contract is 1e-6).
+#: How far inside the boundary a distance lands, metres (the contract is 1e-6);
+#: also where the bisections of :func:`pose_limits` stop.
 TOLERANCE = 1e-8
 
 
@@ -84,8 +78,7 @@ def boundary_distance(robot: Robot, feet: ArrayLike, directions: ArrayLike) -> n
         # one pose: C-contiguous float64 only (TypeError otherwise), shapes checked inside
         try:
             out = np.empty(feet.shape[0])
-            if boundary_distance_pose_kernel(feet, directions, robot._params, SCAN_STEP,
-                                             TOLERANCE, out):
+            if exit_distance_pose_kernel(feet, directions, robot._params, TOLERANCE, out):
                 return out
         except TypeError:
             pass
@@ -102,10 +95,8 @@ def boundary_distance(robot: Robot, feet: ArrayLike, directions: ArrayLike) -> n
     f = np.ascontiguousarray(np.broadcast_to(f, (*batch, n, 3)), dtype=np.float64)
     u = np.ascontiguousarray(np.broadcast_to(u, (*batch, n, 2)), dtype=np.float64)
     out = np.empty((*batch, n))
-    boundary_distance_kernel(
-        f.reshape(-1, n, 3), u.reshape(-1, n, 2), robot._params, SCAN_STEP, TOLERANCE,
-        out.reshape(-1, n),
-    )
+    exit_distance_kernel(f.reshape(-1, n, 3), u.reshape(-1, n, 2), robot._params, TOLERANCE,
+                         out.reshape(-1, n))
     return out
 
 

@@ -167,6 +167,78 @@ def boundary_distance_dense(robot, foot, direction, leg, length=0.6):
     return t[np.argmin(ok) - 1] if not ok.all() else t[-1]
 
 
+def _foot_ok(robot, leg, foot):
+    q = ik_leg(robot, leg, foot)
+    return q is not None and within_limits(robot, leg, q)
+
+
+def boundary_crossings(robot, leg, foot, u):
+    """Every ``t > 0`` where the ray ``foot + t u`` (horizontal, unit ``u``) may cross a limit.
+
+    In the leg's vertical plane at the ray's depth: the circles about the femur
+    joint of the reach and knee limits, the circles of radius C about the knee
+    at each femur limit (both arcs), and ``E_x = 0``; about the hip, the
+    vertical planes of the coxa limits and of ``theta = pi`` (both halves).
+    """
+    (hx, hy, hz), gamma, a, b, c, limits = _leg_constants(robot, leg)
+    cg, sg = math.cos(gamma), math.sin(gamma)
+    x, y = cg * (foot[0] - hx) + sg * (foot[1] - hy), cg * (foot[1] - hy) - sg * (foot[0] - hx)
+    ux, uy = cg * u[0] + sg * u[1], cg * u[1] - sg * u[0]
+    ey = hz - foot[2]
+    centres = [((0.0, 0.0), abs(b - c)), ((0.0, 0.0), b + c)]
+    centres += [((0.0, 0.0), math.sqrt(b * b + c * c - 2 * b * c * math.cos(al)))
+                for al in limits[2]]
+    centres += [((b * math.sin(1.5 * math.pi - ph), b * math.cos(1.5 * math.pi - ph)), c)
+                for ph in limits[1]]
+    reaches = [0.0]  # E_x = 0
+    for (kx, ky), radius in centres:
+        if radius * radius >= (ey - ky) ** 2:
+            w = math.sqrt(radius * radius - (ey - ky) ** 2)
+            reaches += [kx - w, kx + w]
+    ts = []
+    for ex in reaches:
+        r = a + ex
+        # |(x, y) + t (ux, uy)| = r
+        half_b, cc = x * ux + y * uy, x * x + y * y - r * r
+        if r >= 0.0 and half_b * half_b >= cc:
+            root = math.sqrt(half_b * half_b - cc)
+            ts += [-half_b - root, -half_b + root]
+    for theta in (*limits[0], math.pi):
+        # (x + t ux, y + t uy) parallel to (sin theta, cos theta)
+        s, co = math.sin(theta), math.cos(theta)
+        if ux * co - uy * s != 0.0:
+            ts.append((y * s - x * co) / (ux * co - uy * s))
+    return sorted(t for t in ts if t > 0.0)
+
+
+def boundary_distance_exact(robot, foot, direction, leg, tol=1e-10):
+    """First exit along a ray from the limits' closed forms, checked by :func:`ik_leg`.
+
+    The ``ok`` of the reference solve is constant between consecutive
+    :func:`boundary_crossings`; the first gap whose midpoint is outside holds
+    the exit at its start, which a bisection with the reference solve pins to
+    ``tol`` (from the inside).
+    """
+    u = np.asarray(direction, float) / math.hypot(*direction)
+    foot = [float(v) for v in foot]
+
+    def ok(t):
+        return _foot_ok(robot, leg, (foot[0] + t * u[0], foot[1] + t * u[1], foot[2]))
+
+    if not ok(0.0):
+        return 0.0
+    last_in = t = 0.0
+    for after in boundary_crossings(robot, leg, foot, u):
+        if not ok(0.5 * (t + after)):
+            break
+        last_in, t = 0.5 * (t + after), after
+    outside = 0.5 * (t + after)
+    while outside - last_in > tol:
+        mid = 0.5 * (last_in + outside)
+        last_in, outside = (mid, outside) if ok(mid) else (last_in, mid)
+    return last_in
+
+
 def support_margin(points_xy, com_xy):
     """Signed distance of ``com_xy`` to the convex hull of ``points_xy``, positive inside."""
     pts = np.unique(np.asarray(points_xy, float), axis=0)

@@ -4,9 +4,10 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 import pentapod_kin as pk
+from pentapod_kin._core._boundary import boundary_distance_kernel
 from pentapod_kin.workspace import boundary_distance
 
-from .reference import DENSE_STEP, boundary_distance_dense
+from .reference import DENSE_STEP, boundary_distance_dense, boundary_distance_exact
 
 #: The contract: the distance lands within this of the boundary.
 BOUNDARY_TOLERANCE = 1e-6
@@ -45,6 +46,41 @@ def test_matches_dense_scan():
         for leg in range(ROBOT.n_legs):
             ref = boundary_distance_dense(ROBOT, feet[k, leg], dirs[k, leg], leg)
             assert abs(d[k, leg] - ref) <= DENSE_STEP + BOUNDARY_TOLERANCE
+
+
+def wide_feet(rng, m):
+    """Feet all over the reach, heights included: every kind of limit is met."""
+    feet = random_feet(rng, m, spread=0.09)
+    feet[..., 2] += rng.uniform(-0.08, 0.06, size=(m, ROBOT.n_legs))
+    return feet
+
+
+@settings(max_examples=20, deadline=None, derandomize=True)
+@given(st.integers(0, 2**32 - 1))
+def test_matches_the_closed_form_reference(seed):
+    rng = np.random.default_rng(seed)
+    feet, dirs = wide_feet(rng, 4), rng.normal(size=(4, ROBOT.n_legs, 2))
+    d = boundary_distance(ROBOT, feet, dirs)
+    for k in range(4):
+        for leg in range(ROBOT.n_legs):
+            ref = boundary_distance_exact(ROBOT, feet[k, leg], dirs[k, leg], leg)
+            assert abs(d[k, leg] - ref) <= BOUNDARY_TOLERANCE, (k, leg, d[k, leg], ref)
+
+
+def test_agrees_with_the_march_it_replaced():
+    """The 2 mm march and bisection (the gait's look-ahead kernel) finds the same exits.
+
+    Both land within 1e-8 m inside the same boundary, on feet where no part
+    of the workspace along the ray is thinner than the march's step; the
+    closed form is never further than the march.
+    """
+    rng = np.random.default_rng(5)
+    feet, dirs = wide_feet(rng, 2000), rng.normal(size=(2000, ROBOT.n_legs, 2))
+    d = boundary_distance(ROBOT, feet, dirs)
+    march = np.empty_like(d)
+    boundary_distance_kernel(feet, dirs, ROBOT._params, 0.002, 1e-8, march)
+    assert np.abs(d - march).max() <= 2e-8
+    assert (d > 0).mean() > 0.5  # most feet start inside
 
 
 @settings(max_examples=25, deadline=None)

@@ -9,7 +9,7 @@ of the workspace narrower than ``step`` along the ray can be stepped over.
 
 import math
 
-from numba import njit, types
+from numba import njit
 
 from ._config import JIT
 from ._frames import to_body
@@ -107,30 +107,3 @@ def boundary_distance_one_leg_kernel(feet, directions, p, leg, step, tol, out):
             feet[k, 0], feet[k, 1], feet[k, 2], directions[k, 0], directions[k, 1],
             p, leg, step, tol,
         )
-
-
-_ARRAY2 = types.Array(types.float64, 2, "C")
-_ARRAY2_READONLY = types.Array(types.float64, 2, "C", readonly=True)
-
-
-@njit(
-    [types.boolean(f, d, _ARRAY2_READONLY, types.float64, types.float64,
-                   types.Array(types.float64, 1, "C"))
-     for f in (_ARRAY2, _ARRAY2_READONLY) for d in (_ARRAY2, _ARRAY2_READONLY)],
-    **JIT,
-)
-def boundary_distance_pose_kernel(feet, directions, p, step, tol, out):
-    """:func:`boundary_distance_kernel` for one pose: feet ``(n, 3)``, directions ``(n, 2)``.
-
-    Compiled only for C-contiguous float64 arrays (anything else is a
-    TypeError). Returns False, writing nothing, unless the shapes fit the robot.
-    """
-    n = p.shape[0]
-    if not (feet.shape[0] == n and feet.shape[1] == 3 and directions.shape[0] == n
-            and directions.shape[1] == 2 and out.shape[0] == n):
-        return False
-    for leg in range(n):
-        out[leg] = boundary_distance_leg(feet[leg, 0], feet[leg, 1], feet[leg, 2],
-                                         directions[leg, 0], directions[leg, 1],
-                                         p, leg, step, tol)
-    return True

@@ -1,0 +1,251 @@
+"""First exit of a foot from its leg's workspace along a horizontal ray, by its boundaries.
+
+At a constant height the leg's workspace is bounded by curves with closed
+forms, so the first exit is found among them instead of by marching. In the
+leg's vertical plane (``E_x`` = radial reach past the coxa, ``E_y`` = depth
+below the hip, as in :func:`._leg.solve_leg_reach`) every limit but the coxa
+angle's is a circle: the reach limits ``|E| = |B - C|`` and ``B + C`` and the
+knee limits ``|E| = D(alpha)`` about the femur joint, and the femur limits
+``|E - K(phi)| = C`` about the knee ``K(phi) = B (sin psi, cos psi)`` with
+``psi = 3 pi / 2 - phi``. At the fixed ``E_y`` of a horizontal ray each circle
+gives at most two ``E_x``, so two radii ``A + E_x`` about the hip, and each
+radius at most two points of the ray. The computed ``phi`` jumps by 2 pi where
+``E_x`` changes sign above the femur joint, so ``E_x = 0`` is a radius too.
+The coxa limits are lines through the hip, as is the line where ``theta``
+jumps by 2 pi (``atan2`` of the leg frame's ``-y`` axis); each meets the ray
+once at most.
+
+Between two consecutive such points the ``ok`` of :func:`._leg.solve_leg` is
+constant, so one solve at each gap's midpoint tells whether the foot is still
+inside; the first gap that is not ends the search, and the point before it is
+the exit (a first gap that is not holds the foot itself: it is outside, or
+on the boundary, and the distance is 0). Crossings that cannot be limits are
+left out: the femur-limit circles' arcs where the solve folds the knee the
+other way, ``E_x = 0`` below the femur joint. The answer is then checked
+with the solve itself, ``tol`` inside the exit; where rounding has moved the
+boundary a little (the acos clamp of :data:`._config.ACOS_CLAMP`), a
+bisection between the last inside point and that one finds it.
+
+Only the robot's own parameter array (``Robot._params``) is taken: a posed
+one (the gait's, :func:`._boundary.solve_foot`) turns the ray into a line that
+changes depth, whose crossings have no such closed form.
+"""
+
+import math
+
+import numpy as np
+from numba import njit, types
+
+from ._config import JIT
+from ._leg import ik_constants, solve_leg
+from ._params import (
+    PARAM_A,
+    PARAM_B,
+    PARAM_C,
+    PARAM_COS,
+    PARAM_HIP_X,
+    PARAM_HIP_Y,
+    PARAM_HIP_Z,
+    PARAM_LIMITS,
+    PARAM_SIN,
+)
+from ._vmath import sincos
+
+#: Crossings of one ray with the boundary curves: 2 radii for each of six
+#: circles and for ``E_x = 0`` one (two points each), three half-lines; and
+#: three NaN to make a multiple of four.
+MAX_EVENTS = 2 * (2 * 6 + 1) + 3 + 3
+
+
+#: ``E x K`` (m**2) up to which a foot on a femur-limit circle counts as on the
+#: solve's fold: rounding at the straight and folded knee must not drop a crossing.
+_FOLD_SLACK = 1e-9
+
+#: A first crossing nearer than this, metres, gets the foot itself checked.
+_NEAR = 1e-6
+
+
+@njit(inline="always", **JIT)
+def _root(x):
+    """``sqrt(x)``, NaN for a negative or NaN ``x`` (a select, not a branch, when compiled)."""
+    return math.sqrt(x) if x >= 0.0 else math.nan
+
+
+@njit(inline="always", **JIT)
+def _radius(events, i, radius, along, h2):
+    """Write the points of the ray ``h + t u`` at ``radius`` from the hip at ``events[i:i+2]``.
+
+    NaN where there are none (``radius`` negative or out of the ray's reach):
+    :func:`_next_event` skips them, so no branch depends on the geometry.
+    """
+    disc = along * along - h2 + radius * radius
+    root = _root(disc if radius >= 0.0 else math.nan)
+    events[i] = -along - root
+    events[i + 1] = -along + root
+
+
+@njit(inline="always", **JIT)
+def _circle(events, i, radius, ey, a, along, h2):
+    """Write the ray's points on ``|E| = radius`` at ``events[i:i+4]``."""
+    w = _root(radius * radius - ey * ey)  # NaN when the circle misses the depth
+    _radius(events, i, a - w, along, h2)
+    _radius(events, i + 2, a + w, along, h2)
+
+
+@njit(inline="always", **JIT)
+def _knee_circle(events, i, kx, ky, c, ey, a, along, h2):
+    """Write the ray's points on ``|E - K| = C`` with the knee at ``K`` at ``events[i:i+4]``.
+
+    Only where the solve folds the knee that way: the knee above the line
+    from the femur joint to the foot, ``E x K <= 0``; the others (another
+    femur angle for the same foot) are NaN.
+    """
+    w = _root(c * c - (ey - ky) * (ey - ky))
+    for j, ex in ((0, kx - w), (2, kx + w)):
+        up = ex * ky - ey * kx <= _FOLD_SLACK
+        _radius(events, i + j, a + ex if up else math.nan, along, h2)
+
+
+@njit(inline="always", **JIT)
+def _line(events, i, theta, x, y, ux, uy):
+    """Write where the ray crosses the half-line from the hip at coxa angle ``theta``.
+
+    NaN where it does not (parallel, or on the opposite half-line).
+    """
+    s, c = sincos(theta)
+    t = (y * s - x * c) / (ux * c - uy * s)
+    on = (x + t * ux) * s + (y + t * uy) * c >= 0.0
+    events[i] = t if on else math.nan
+
+
+@njit(**JIT)
+def ray_events(events, x, y, ux, uy, ey, p, leg):
+    """Fill ``events`` (:data:`MAX_EVENTS`) with the ray's crossings of every boundary curve.
+
+    ``(x, y)`` is the foot and ``(ux, uy)`` the unit direction in the leg
+    frame (hip at the origin), ``ey`` the depth below the hip. Entries with no
+    crossing are NaN.
+    """
+    a, b, c = p[leg, PARAM_A], p[leg, PARAM_B], p[leg, PARAM_C]
+    lim = PARAM_LIMITS
+    along = x * ux + y * uy
+    h2 = x * x + y * y
+    _circle(events, 0, abs(b - c), ey, a, along, h2)
+    _circle(events, 4, b + c, ey, a, along, h2)
+    for i in range(2):
+        cos_alpha = sincos(p[leg, lim + 4 + i])[1]
+        d = math.sqrt(max(b * b + c * c - 2.0 * b * c * cos_alpha, 0.0))
+        _circle(events, 8 + 4 * i, d, ey, a, along, h2)
+        sin_phi, cos_phi = sincos(p[leg, lim + 2 + i])
+        # the knee of femur angle phi: b (sin psi, cos psi), psi = 3 pi / 2 - phi
+        _knee_circle(events, 16 + 4 * i, -b * cos_phi, -b * sin_phi, c, ey, a, along, h2)
+        _line(events, 26 + i, p[leg, lim + i], x, y, ux, uy)
+    # phi jumps where E_x changes sign only above the femur joint
+    _radius(events, 24, a if ey <= 0.0 else math.nan, along, h2)
+    _line(events, 28, math.pi, x, y, ux, uy)
+    events[29] = events[30] = events[31] = math.nan
+
+
+@njit(inline="always", **JIT)
+def _next_event(events, t):
+    """Smallest of ``events`` beyond ``t`` (inf when none; NaN entries never are).
+
+    Four running minima, so the compares do not wait on each other.
+    """
+    b0 = b1 = b2 = b3 = math.inf
+    for i in range(0, MAX_EVENTS, 4):
+        e0, e1, e2, e3 = events[i], events[i + 1], events[i + 2], events[i + 3]
+        b0 = e0 if t < e0 < b0 else b0
+        b1 = e1 if t < e1 < b1 else b1
+        b2 = e2 if t < e2 < b2 else b2
+        b3 = e3 if t < e3 < b3 else b3
+    return min(min(b0, b1), min(b2, b3))
+
+
+@njit(**JIT)
+def _inside(px, py, pz, ux, uy, t, p, leg):
+    """Whether the foot ``t`` along the ray is in the workspace (not inlined: one copy)."""
+    return solve_leg(px + t * ux, py + t * uy, pz, ik_constants(p, leg))[3]
+
+
+@njit(**JIT)
+def exit_distance(px, py, pz, dx, dy, p, leg, tol, events):
+    """How far the foot ``(px, py, pz)`` moves along ``(dx, dy)`` inside the workspace.
+
+    The same answer as :func:`._boundary.boundary_distance_leg` (0 outside,
+    NaN for a zero or non-finite direction or a non-finite foot, otherwise
+    within ``tol`` inside the boundary), with no part of the workspace
+    stepped over. ``events`` is scratch of :data:`MAX_EVENTS` floats.
+    """
+    norm = math.sqrt(dx * dx + dy * dy)
+    if not (norm > 0.0 and norm < math.inf):
+        return math.nan
+    if not (math.isfinite(px) and math.isfinite(py) and math.isfinite(pz)):
+        return math.nan
+    ux, uy = dx / norm, dy / norm
+    hx, hy, hz = p[leg, PARAM_HIP_X], p[leg, PARAM_HIP_Y], p[leg, PARAM_HIP_Z]
+    cg, sg = p[leg, PARAM_COS], p[leg, PARAM_SIN]
+    x = cg * (px - hx) + sg * (py - hy)  # leg frame, as solve_leg_reach
+    y = cg * (py - hy) - sg * (px - hx)
+    ray_events(events, x, y, cg * ux + sg * uy, cg * uy - sg * ux, hz - pz, p, leg)
+    # the gap before the first crossing holds the foot itself, unless the
+    # crossing is so near that rounding could have put it on the wrong side
+    if _next_event(events, 0.0) < _NEAR and not _inside(px, py, pz, ux, uy, 0.0, p, leg):
+        return 0.0
+    last_in, t = 0.0, 0.0
+    while True:
+        after = _next_event(events, t)
+        if after == math.inf:  # past every boundary: cannot be inside, but stop
+            return t
+        mid = 0.5 * (t + after)
+        if not _inside(px, py, pz, ux, uy, mid, p, leg):
+            break
+        last_in, t = mid, after
+    inside = max(t - tol, last_in)
+    if _inside(px, py, pz, ux, uy, inside, p, leg):
+        return inside
+    outside = inside  # rounding put the boundary before t - tol: bisect for it
+    while outside - last_in > tol:
+        half = 0.5 * (last_in + outside)
+        if _inside(px, py, pz, ux, uy, half, p, leg):
+            last_in = half
+        else:
+            outside = half
+    return last_in
+
+
+@njit(**JIT)
+def exit_distance_kernel(feet, directions, p, tol, out):
+    """Distances ``(M, n)`` for feet ``(M, n, 3)`` and directions ``(M, n, 2)``."""
+    events = np.empty(MAX_EVENTS)
+    for k in range(feet.shape[0]):
+        for leg in range(feet.shape[1]):
+            out[k, leg] = exit_distance(feet[k, leg, 0], feet[k, leg, 1], feet[k, leg, 2],
+                                        directions[k, leg, 0], directions[k, leg, 1], p, leg,
+                                        tol, events)
+
+
+_ARRAY2 = types.Array(types.float64, 2, "C")
+_ARRAY2_READONLY = types.Array(types.float64, 2, "C", readonly=True)
+
+
+@njit(
+    [types.boolean(f, d, _ARRAY2_READONLY, types.float64, types.Array(types.float64, 1, "C"))
+     for f in (_ARRAY2, _ARRAY2_READONLY) for d in (_ARRAY2, _ARRAY2_READONLY)],
+    **JIT,
+)
+def exit_distance_pose_kernel(feet, directions, p, tol, out):
+    """:func:`exit_distance_kernel` for one pose: feet ``(n, 3)``, directions ``(n, 2)``.
+
+    Compiled only for C-contiguous float64 arrays (anything else is a
+    TypeError). Returns False, writing nothing, unless the shapes fit the robot.
+    """
+    n = p.shape[0]
+    if not (feet.shape[0] == n and feet.shape[1] == 3 and directions.shape[0] == n
+            and directions.shape[1] == 2 and out.shape[0] == n):
+        return False
+    events = np.empty(MAX_EVENTS)
+    for leg in range(n):
+        out[leg] = exit_distance(feet[leg, 0], feet[leg, 1], feet[leg, 2], directions[leg, 0],
+                                 directions[leg, 1], p, leg, tol, events)
+    return True
