@@ -199,7 +199,7 @@ def add_string_attribute(function: Any, attribute: str) -> bool:
     nothing and no error: the kernel compiles at LLVM's default width (256
     bits on AVX-512 CPUs). Returns whether the attribute was added.
     """
-    attributes = getattr(function, "attributes", None)
+    attributes: Any = getattr(function, "attributes", None)
     if not isinstance(attributes, set):
         return False
     set.add(attributes, attribute)
