@@ -8,7 +8,7 @@ becomes packed SIMD code. Both are accurate to a few units in the last place
 """
 
 import math
-from typing import Any
+from typing import Any, cast
 
 import numpy as np
 from llvmlite import ir
@@ -204,7 +204,7 @@ def add_string_attribute(function: Any, attribute: str) -> bool:
         return False
     set.add(attributes, attribute)
     try:  # llvmlite writes the set out through this: check that it still takes the text
-        written = attributes._to_list(function.ftype.return_type)
+        written = cast(Any, attributes)._to_list(function.ftype.return_type)
     except Exception:  # noqa: BLE001 - any failure means this llvmlite cannot take it
         written = ()
     if attribute not in written:
