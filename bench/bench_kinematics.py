@@ -8,8 +8,9 @@ turns the JSON into the benchmark table of the docs (poses/s, ns per pose, ratio
 to each baseline), each batch kernel as a multiple of its bounds
 (:func:`pentapod_kin.benchmark.bound_calls`, 1 thread and all threads) and the
 one-pose calls as a multiple of Pinocchio's ``forwardKinematics`` +
-``updateFramePlacements`` on a 15-joint model of the same robot, called from
-Python (skipped when Pinocchio, ``pip install pin``, is absent). Run from the
+``updateFramePlacements`` on the model built from the robot's exported URDF
+(15 joints), called from Python (skipped when Pinocchio, ``pip install pin``,
+is absent). Run from the
 repository root::
 
     python -m pytest bench/bench_kinematics.py --benchmark-only \
@@ -114,29 +115,31 @@ def test_kernel_and_bound(benchmark, op, threads, impl):
                        warmup_rounds=1)
 
 
-def pinocchio_model(robot):
-    """A Pinocchio model of ``robot``: per leg a revolute coxa (z), femur and tibia joint.
+def pinocchio_fk(robot, angles):
+    """Pinocchio's forward kinematics of ``robot`` at one pose, and the feet it gives.
 
-    The foot is a frame at the tibia's end; 15 joints for the 5-legged robot.
-    The joints are laid out as the robot's legs (hip at the mount angle, the
-    coxa length along it), not matched to its angle conventions: it times the
-    same amount of kinematic work, not the same numbers.
+    The model is built from the exported URDF (:func:`pentapod_kin.models.to_urdf`),
+    15 joints for the 5-legged robot. Returns the call that is timed
+    (``forwardKinematics`` + ``updateFramePlacements``, as a Python user calls
+    them) and a function reading the feet out of ``data.oMf`` after it.
     """
     import pinocchio as pin
 
-    model = pin.Model()
-    for leg in range(robot.n_legs):
-        hip = pin.SE3(pin.utils.rpyToMatrix(0.0, 0.0, float(robot.mount_angles[leg])),
-                      np.asarray(robot.hip_positions[leg], dtype=float))
-        coxa = model.addJoint(0, pin.JointModelRZ(), hip, f"coxa{leg}")
-        femur = model.addJoint(coxa, pin.JointModelRY(),
-                               pin.SE3(np.eye(3), np.array([robot.coxa, 0.0, 0.0])), f"femur{leg}")
-        tibia = model.addJoint(femur, pin.JointModelRY(),
-                               pin.SE3(np.eye(3), np.array([robot.femur, 0.0, 0.0])), f"tibia{leg}")
-        model.addFrame(pin.Frame(f"foot{leg}", tibia, 0,
-                                 pin.SE3(np.eye(3), np.array([robot.tibia, 0.0, 0.0])),
-                                 pin.FrameType.OP_FRAME))
-    return model
+    from pentapod_kin import models
+
+    model = pin.buildModelFromXML(models.to_urdf(robot))
+    data = model.createData()
+    q = np.ascontiguousarray(models.to_joint_positions(robot, angles))
+    frames = [model.getFrameId(f"leg{i}_foot") for i in range(robot.n_legs)]
+
+    def fn():
+        pin.forwardKinematics(model, data, q)
+        pin.updateFramePlacements(model, data)
+
+    def feet():
+        return np.array([data.oMf[f].translation for f in frames])
+
+    return fn, feet
 
 
 def _one_pose_calls(robot, feet, angles):
@@ -163,14 +166,11 @@ def test_one_pose(benchmark, bench_robot, bench_feet, bench_angles, call):
     feet = np.ascontiguousarray(bench_feet[0])
     angles = np.ascontiguousarray(bench_angles[0])
     if call == "pinocchio":
-        pin = pytest.importorskip("pinocchio")
-        model = pinocchio_model(bench_robot)
-        data = model.createData()
-        q = angles.reshape(-1).copy()
-
-        def fn():
-            pin.forwardKinematics(model, data, q)
-            pin.updateFramePlacements(model, data)
+        pytest.importorskip("pinocchio")
+        fn, pin_feet = pinocchio_fk(bench_robot, angles)
+        fn()  # the same pose, the same feet: the same work
+        np.testing.assert_allclose(pin_feet(), pk.forward(bench_robot, angles), rtol=0,
+                                   atol=1e-12)
     else:
         fn = _one_pose_calls(bench_robot, feet, angles)[call]
     benchmark.group = "one pose"

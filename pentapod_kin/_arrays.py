@@ -15,7 +15,8 @@ import numpy as np
 
 from .robot import Robot
 
-__all__ = ["as_leg_batch", "check_robot", "flat_views", "check_out", "is_pose_candidate"]
+__all__ = ["as_leg_batch", "check_robot", "flat_views", "check_out", "is_pose_candidate",
+           "is_pose_output"]
 
 _FLOAT64 = np.dtype(np.float64)
 
@@ -126,12 +127,28 @@ def check_out(out: Any, shape: tuple[int, ...], dtype: np.dtype, name: str) -> n
 def is_pose_candidate(value: object, robot: Any) -> TypeGuard[np.ndarray]:
     """Whether ``value`` may be one float64 pose for the single-pose fast path.
 
-    A cheap pre-filter: exact types, 2-D, native float64 (builtin dtypes are
-    singletons, so ``is`` finds it). The fast path's kernel checks the rest.
+    Exact types, 2-D, native float64 (builtin dtypes are singletons, so ``is``
+    finds it): what the one-pose kernels' compiled entry points take without
+    typing their arguments (:func:`._core._pose.entry_point`). The kernel
+    checks the shapes.
     """
     return (
         type(robot) is Robot
         and type(value) is np.ndarray
         and value.ndim == 2
         and value.dtype is _FLOAT64
+    )
+
+
+def is_pose_output(value: object, dtype: np.dtype, ndim: int) -> TypeGuard[np.ndarray]:
+    """Whether a caller's ``value`` may be an output of a one-pose entry point.
+
+    An ndarray of exactly ``dtype`` and ``ndim``, writeable; the kernel checks
+    the shape and that it is C-contiguous.
+    """
+    return (
+        type(value) is np.ndarray
+        and value.dtype is dtype
+        and value.ndim == ndim
+        and value.flags.writeable
     )

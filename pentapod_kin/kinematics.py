@@ -22,12 +22,19 @@ the same way, so ``inverse(forward(q)) == q`` on that branch.
 
 from __future__ import annotations
 
-from typing import Any, cast
+from typing import Any
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from ._arrays import as_leg_batch, check_out, check_robot, flat_views, is_pose_candidate
+from ._arrays import (
+    as_leg_batch,
+    check_out,
+    check_robot,
+    flat_views,
+    is_pose_candidate,
+    is_pose_output,
+)
 from ._core._kernels import (
     forward_kernel,
     forward_kernel_parallel,
@@ -39,6 +46,7 @@ from ._core._kernels import (
 )
 from ._core._parallel import run_batch
 from ._core._pose import (
+    entry_point,
     forward_pose_kernel,
     inverse_pose_kernel,
     leg_points_pose_kernel,
@@ -53,6 +61,15 @@ __all__ = ["inverse", "forward", "in_workspace", "leg_points"]
 FloatArray = NDArray[np.floating[Any]]
 #: Boolean masks.
 BoolArray = NDArray[np.bool_]
+
+_FLOAT64, _BOOL = np.dtype(np.float64), np.dtype(np.bool_)
+
+# The one-pose kernels, called without the dispatcher's typing: the wrappers
+# check the argument types first (is_pose_candidate, is_pose_output).
+_inverse_pose = entry_point(inverse_pose_kernel)
+_workspace_pose = entry_point(workspace_pose_kernel)
+_forward_pose = entry_point(forward_pose_kernel)
+_leg_points_pose = entry_point(leg_points_pose_kernel)
 
 
 def inverse(
@@ -94,23 +111,18 @@ def inverse(
     True
     """
     if is_pose_candidate(feet, robot):
-        # One control cycle. The kernel's signatures accept only C-contiguous
-        # writeable float64/bool outputs (TypeError otherwise) and it checks the
-        # shapes itself, so anything unusual falls through to the checked path,
-        # which gives the same answer or the error message.
-        pose = cast("NDArray[np.float64]", feet)  # is_pose_candidate: a 2-D float64 ndarray
-        try:
-            if out is None:
-                n = pose.shape[0]
-                angles, ok = np.empty((n, 3)), np.empty(n, dtype=np.bool_)
-                if inverse_pose_kernel(pose, robot._params, angles, ok):
-                    return angles, ok
-            elif type(out) is tuple and len(out) == 2 and (
-                inverse_pose_kernel(pose, robot._params, out[0], out[1])
-            ):
-                return out
-        except TypeError:
-            pass
+        # One control cycle. The kernel checks the shapes and that the outputs
+        # are C-contiguous, so anything unusual falls through to the checked
+        # path, which gives the same answer or the error message.
+        n = feet.shape[0]
+        if out is None:
+            angles, ok = np.empty((n, 3)), np.empty(n, _BOOL)  # positional dtype: quicker
+            if _inverse_pose(feet, robot._params, angles, ok):
+                return angles, ok
+        elif (type(out) is tuple and len(out) == 2 and is_pose_output(out[0], _FLOAT64, 2)
+              and is_pose_output(out[1], _BOOL, 1)
+              and _inverse_pose(feet, robot._params, out[0], out[1])):
+            return out
     return _inverse(robot, feet, out)
 
 
@@ -157,12 +169,12 @@ def in_workspace(robot: Robot, feet: ArrayLike, out: BoolArray | None = None) ->
         As :func:`inverse`.
     """
     if is_pose_candidate(feet, robot):  # one control cycle, as in inverse
-        try:
-            ok = np.empty(feet.shape[0], dtype=np.bool_) if out is None else out
-            if workspace_pose_kernel(feet, robot._params, ok):
-                return ok
-        except TypeError:
-            pass
+        if out is None:
+            mask = np.empty(feet.shape[0], _BOOL)
+            if _workspace_pose(feet, robot._params, mask):
+                return mask
+        elif is_pose_output(out, _BOOL, 1) and _workspace_pose(feet, robot._params, out):
+            return out
     check_robot(robot)
     a = as_leg_batch(feet, robot.n_legs, "feet")
     if out is None:
@@ -199,12 +211,12 @@ def forward(robot: Robot, angles: ArrayLike,
         As :func:`inverse`, for ``angles``.
     """
     if is_pose_candidate(angles, robot):  # one control cycle, as in inverse
-        try:
-            feet = np.empty((angles.shape[0], 3)) if out is None else out
-            if forward_pose_kernel(angles, robot._params, feet):
+        if out is None:
+            feet = np.empty((angles.shape[0], 3))
+            if _forward_pose(angles, robot._params, feet):
                 return feet
-        except TypeError:
-            pass
+        elif is_pose_output(out, _FLOAT64, 2) and _forward_pose(angles, robot._params, out):
+            return out
     check_robot(robot)
     a = as_leg_batch(angles, robot.n_legs, "angles")
     feet = np.empty(a.shape, dtype=a.dtype) if out is None else check_out(
@@ -237,12 +249,9 @@ def leg_points(robot: Robot, angles: ArrayLike) -> FloatArray:
         As :func:`forward`.
     """
     if is_pose_candidate(angles, robot):  # one pose, as in inverse
-        try:
-            points = np.empty((angles.shape[0], 4, 3))
-            if leg_points_pose_kernel(angles, robot._params, points):
-                return points
-        except TypeError:
-            pass
+        points = np.empty((angles.shape[0], 4, 3))
+        if _leg_points_pose(angles, robot._params, points):
+            return points
     check_robot(robot)
     a = as_leg_batch(angles, robot.n_legs, "angles")
     points = np.empty((*a.shape[:-1], 4, 3), dtype=a.dtype)

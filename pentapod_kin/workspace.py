@@ -26,12 +26,15 @@ from ._core._config import JIT
 from ._core._exit import exit_distance_kernel, exit_distance_pose_kernel
 from ._core._frames import rotation_rows, to_body
 from ._core._params import PARAM_A, PARAM_B, PARAM_C, PARAM_HIP_X, PARAM_HIP_Y, PARAM_HIP_Z
+from ._core._pose import entry_point
 from ._scalars import non_negative
 from .gait.stability import margin
 from .posed import as_poses
 from .robot import Robot
 
 __all__ = ["boundary_distance", "pose_limits"]
+
+_exit_distance_pose = entry_point(exit_distance_pose_kernel)  # types checked by the caller
 
 #: How far inside the boundary a distance lands, metres (the contract is 1e-6);
 #: also where the bisections of :func:`pose_limits` stop.
@@ -75,13 +78,10 @@ def boundary_distance(robot: Robot, feet: ArrayLike, directions: ArrayLike) -> n
     (5,)
     """
     if is_pose_candidate(feet, robot) and is_pose_candidate(directions, robot):
-        # one pose: C-contiguous float64 only (TypeError otherwise), shapes checked inside
-        try:
-            out = np.empty(feet.shape[0])
-            if exit_distance_pose_kernel(feet, directions, robot._params, TOLERANCE, out):
-                return out
-        except TypeError:
-            pass
+        # one pose, as kinematics.inverse: the kernel checks the shapes
+        out = np.empty(feet.shape[0])
+        if _exit_distance_pose(feet, directions, robot._params, out, TOLERANCE):
+            return out
     check_robot(robot)
     n = robot.n_legs
     f = as_leg_batch(feet, n, "feet")

@@ -49,6 +49,7 @@ from ._params import (
     PARAM_LIMITS,
     PARAM_SIN,
 )
+from ._pose import pose_signatures
 from ._vmath import sincos
 
 #: Crossings of one ray with the boundary curves: 2 radii for each of six
@@ -225,19 +226,11 @@ def exit_distance_kernel(feet, directions, p, tol, out):
                                         tol, events)
 
 
-_ARRAY2 = types.Array(types.float64, 2, "C")
-_ARRAY2_READONLY = types.Array(types.float64, 2, "C", readonly=True)
-
-
-@njit(
-    [types.boolean(f, d, _ARRAY2_READONLY, types.float64, types.Array(types.float64, 1, "C"))
-     for f in (_ARRAY2, _ARRAY2_READONLY) for d in (_ARRAY2, _ARRAY2_READONLY)],
-    **JIT,
-)
-def exit_distance_pose_kernel(feet, directions, p, tol, out):
+@njit(pose_signatures(2, types.Array(types.float64, 1, "A"), types.float64), **JIT)
+def exit_distance_pose_kernel(feet, directions, p, out, tol):
     """:func:`exit_distance_kernel` for one pose: feet ``(n, 3)``, directions ``(n, 2)``.
 
-    Compiled only for C-contiguous float64 arrays (anything else is a
+    Compiled as the kernels of :mod:`._pose` (any strides; anything else is a
     TypeError). Returns False, writing nothing, unless the shapes fit the robot.
     """
     n = p.shape[0]
