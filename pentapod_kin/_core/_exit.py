@@ -170,6 +170,14 @@ def _inside(px, py, pz, ux, uy, t, p, leg):
 
 
 @njit(**JIT)
+def _inside_both(px, py, pz, ux, uy, t1, t2, p, leg):
+    """:func:`_inside` at ``t1`` and at ``t2``: two solves that do not wait on each other."""
+    k = ik_constants(p, leg)
+    return (solve_leg(px + t1 * ux, py + t1 * uy, pz, k)[3],
+            solve_leg(px + t2 * ux, py + t2 * uy, pz, k)[3])
+
+
+@njit(**JIT)
 def exit_distance(px, py, pz, dx, dy, p, leg, tol, events):
     """How far the foot ``(px, py, pz)`` moves along ``(dx, dy)`` inside the workspace.
 
@@ -198,12 +206,14 @@ def exit_distance(px, py, pz, dx, dy, p, leg, tol, events):
         after = _next_event(events, t)
         if after == math.inf:  # past every boundary: cannot be inside, but stop
             return t
+        # the gap after t, and (should the gap be outside) the answer before t
         mid = 0.5 * (t + after)
-        if not _inside(px, py, pz, ux, uy, mid, p, leg):
+        inside = max(t - tol, last_in)
+        gap_in, answer_in = _inside_both(px, py, pz, ux, uy, mid, inside, p, leg)
+        if not gap_in:
             break
         last_in, t = mid, after
-    inside = max(t - tol, last_in)
-    if _inside(px, py, pz, ux, uy, inside, p, leg):
+    if t == 0.0 or answer_in:  # outside or on the boundary at the start: 0
         return inside
     outside = inside  # rounding put the boundary before t - tol: bisect for it
     while outside - last_in > tol:
