@@ -68,6 +68,14 @@ def boundary_distance(robot: Robot, feet: ArrayLike, directions: ArrayLike) -> n
         If the shapes are not ``(..., n_legs, 3)`` and ``(..., n_legs, 2)`` or
         their leading axes do not broadcast.
 
+    Notes
+    -----
+    At a constant height every joint and reach limit of a leg is a circle in
+    the leg's vertical plane or a vertical plane through its hip, so the exit
+    is found among the ray's crossings of those (one solve per gap between
+    them), not by marching: no part of the workspace along the ray is stepped
+    over, however thin.
+
     Examples
     --------
     >>> import pentapod_kin as pk
