@@ -160,6 +160,7 @@ class Robot:
     mount_angles: NDArray[np.float64]
     hip_positions: NDArray[np.float64]
     joint_limits: NDArray[np.float64]
+    servo: str
     servo_speed: float
     mass: float
     stand_height: float

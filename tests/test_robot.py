@@ -210,7 +210,8 @@ def test_the_robot_names_its_servo_and_plans_below_its_rated_speed():
     assert robot.servo_speed == pytest.approx(0.9 * get_servo("MG996R").speed)
     assert pk.Robot().replace(servo="MG996R", servo_speed=3.0).servo_speed == 3.0
     again = pk.Robot.from_dict(json.loads(json.dumps(pk.Robot(servo="SG90").to_dict())))
-    assert (again.servo, again.servo_speed) == ("SG90", pytest.approx(0.9 * get_servo("SG90").speed))
+    sg90_speed = pytest.approx(0.9 * get_servo("SG90").speed)
+    assert (again.servo, again.servo_speed) == ("SG90", sg90_speed)
 
 
 @pytest.mark.parametrize("servo", ["XYZ1", "", 3, None])
