@@ -2,9 +2,10 @@
 
 Do five legs walk better than four or six on slippery ground? Three robots
 with the same leg and the same total mass (1.5 kg), DS3218-class servos,
-closed loop in MuJoCo (:mod:`pentapod_kin.physics`), walking forward at
-0.1 m/s and turning at 0.5 rad/s for 4 s each, on sliding friction 0.2, 0.3,
-0.5 and 0.9::
+closed loop in MuJoCo (:mod:`pentapod_kin.physics`) with the qualification's
+gait (:func:`~pentapod_kin.physics.qualification.physical_params`: the body's
+acceleration limited to 1 m/s^2), walking forward at 0.1 m/s and turning at
+0.5 rad/s for 4 s each, on sliding friction 0.2, 0.3, 0.5 and 0.9::
 
     MUJOCO_GL=osmesa python examples/slippery_study.py   # writes examples/data/slippery.csv
 """
@@ -17,6 +18,7 @@ import numpy as np
 import pentapod_kin as pk
 from pentapod_kin import physics
 from pentapod_kin.gait import crawl_robot
+from pentapod_kin.physics.qualification import physical_params
 
 OUT = pathlib.Path(__file__).parent / "data" / "slippery.csv"
 FRICTIONS = (0.2, 0.3, 0.5, 0.9)
@@ -34,7 +36,7 @@ for name, (robot, disabled) in ROBOTS.items():
         commands = np.tile(command, (round(SECONDS / DT), 1))
         for friction in FRICTIONS:
             run = physics.closed_loop(robot, commands, DT, friction=friction,
-                                      disabled_legs=disabled)
+                                      disabled_legs=disabled, params=physical_params(disabled))
             s = run.summary()
             key = "distance_m" if maneuver == "walk" else "turn_deg"
             planned, achieved = abs(s[f"planned_{key}"]), abs(s[f"achieved_{key}"])

@@ -186,9 +186,10 @@ def test_the_default_robot_qualifies_in_physics(physics, name):
     if name.startswith("heading"):
         assert abs(s["achieved_distance_m"] / s["planned_distance_m"] - 1) <= 0.1
         assert abs(s["heading_error_deg"]) <= 5
-        # 100 mm/s less the start-up (about 1 s at half speed: the first steps, joints at
-        # 90% of a DS3218's rated speed); bench/qualify_physics.py walks the full metre
-        assert s["planned_distance_m"] / SHORT >= 0.08
+        # 100 mm/s less the start-up (about a second at half speed: the first steps with
+        # joints at 90% of a DS3218's rated speed and the body's acceleration limited);
+        # bench/qualify_physics.py walks 10 s: 0.92-0.98 m planned, 0.95-1.03 m achieved
+        assert s["planned_distance_m"] / SHORT >= 0.07
     if name.startswith("turn"):
         assert abs(s["achieved_turn_deg"] - s["planned_turn_deg"]) <= 5
         assert abs(s["achieved_turn_deg"]) >= 90
