@@ -161,7 +161,7 @@ class GaitParams:
         the body kernel (a stop stays a stop). None: no limit, the
         kinematic gait, which starts at full speed in one tick. A real robot
         needs one: every start in a tick is an impulse the feet must carry by
-        friction (see :doc:`physics`).
+        friction (see :doc:`/physics`).
     fractions : mapping of str to float, default :data:`RELATIVE`
         The fraction of ``L`` that :meth:`for_robot` gives each scaled field
         left None (names missing from the mapping keep their default).

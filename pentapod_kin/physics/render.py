@@ -6,7 +6,7 @@ Pillow; MP4s (H.264, ``yuv420p``, so any player reads them) with
 ``imageio-ffmpeg``, whose wheel bundles an ffmpeg binary: nothing to install
 beside the ``physics`` extra. An MP4 is streamed to ffmpeg a frame at a time,
 so a long run is never held in memory, and is about a twentieth the size of
-the GIF (see :doc:`physics`).
+the GIF (see :doc:`/physics`).
 """
 
 from __future__ import annotations

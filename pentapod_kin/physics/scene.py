@@ -13,7 +13,7 @@ shapes, joint axes and limits), so URDF, MJCF and physics agree. Added here:
   ``contact_time`` of 10 ms (``solref``; MuJoCo's default 20 ms lets a
   standing foot sink 0.67 mm and creep: 10 ms gives 0.27 mm, a rubber foot
   tip's 11 kN/m under a fifth of the robot's weight, and about half the
-  slip; see :doc:`physics`), the ``implicitfast`` integrator at a 1 ms step;
+  slip; see :doc:`/physics`), the ``implicitfast`` integrator at a 1 ms step;
 - the ground from :mod:`pentapod_kin.terrain`: :func:`~pentapod_kin.terrain.flat`
   and :func:`~pentapod_kin.terrain.incline` as a plane, a
   :func:`~pentapod_kin.terrain.heightfield` (and so

@@ -23,7 +23,7 @@ Modelled, per joint, as
   brushed motors: about 2-10 ms; a 3e-8 kg m^2 rotor behind a 200:1 gearbox
   gives 1.2e-3 kg m^2, the DS3218 value here). It adds to every link's
   inertia about its joint: doubling it slows a loaded 20 deg step by about
-  10 %, see :doc:`physics`.
+  10 %, see :doc:`/physics`.
 """
 
 from __future__ import annotations
