@@ -2,9 +2,10 @@ import numpy as np
 import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
+from numba import njit
 
 import pentapod_kin as pk
-from pentapod_kin._core._boundary import boundary_distance_kernel
+from pentapod_kin._core._boundary import boundary_distance_leg
 from pentapod_kin.workspace import boundary_distance
 
 from .reference import DENSE_STEP, boundary_distance_dense, boundary_distance_exact
@@ -67,6 +68,16 @@ def test_matches_the_closed_form_reference(seed):
             assert abs(d[k, leg] - ref) <= BOUNDARY_TOLERANCE, (k, leg, d[k, leg], ref)
 
 
+@njit
+def march(feet, dirs, p, step, tol, out):
+    """The former boundary_distance: the gait's march per leg over a batch."""
+    for k in range(feet.shape[0]):
+        for leg in range(feet.shape[1]):
+            out[k, leg] = boundary_distance_leg(feet[k, leg, 0], feet[k, leg, 1],
+                                                feet[k, leg, 2], dirs[k, leg, 0],
+                                                dirs[k, leg, 1], p, leg, step, tol)
+
+
 def test_agrees_with_the_march_it_replaced():
     """The 2 mm march and bisection (the gait's look-ahead kernel) finds the same exits.
 
@@ -77,9 +88,9 @@ def test_agrees_with_the_march_it_replaced():
     rng = np.random.default_rng(5)
     feet, dirs = wide_feet(rng, 2000), rng.normal(size=(2000, ROBOT.n_legs, 2))
     d = boundary_distance(ROBOT, feet, dirs)
-    march = np.empty_like(d)
-    boundary_distance_kernel(feet, dirs, ROBOT._params, 0.002, 1e-8, march)
-    assert np.abs(d - march).max() <= 2e-8
+    marched = np.empty_like(d)
+    march(feet, dirs, ROBOT._params, 0.002, 1e-8, marched)
+    assert np.abs(d - marched).max() <= 2e-8
     assert (d > 0).mean() > 0.5  # most feet start inside
 
 

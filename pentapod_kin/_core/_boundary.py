@@ -5,6 +5,10 @@ The workspace of one leg is where :func:`solve_foot` says ``ok``. Along a ray
 leaves it is found by marching in steps of ``step`` up to the outer reach bound
 (solved in closed form), then bisecting the bracket down to ``tol``. Features
 of the workspace narrower than ``step`` along the ray can be stepped over.
+
+The gait's look-ahead and foothold search use this march (with a posed body
+the ray changes depth, which :mod:`._exit`'s closed forms do not take);
+:func:`pentapod_kin.workspace.boundary_distance` uses :mod:`._exit`.
 """
 
 import math
@@ -79,22 +83,4 @@ def boundary_distance_leg(px, py, pz, dx, dy, p, leg, step, tol):
         else:
             outside = mid
     return inside
-
-
-@njit(**JIT)
-def boundary_distance_kernel(feet, directions, p, step, tol, out):
-    """Distances ``(M, n)`` for feet ``(M, n, 3)`` and directions ``(M, n, 2)``."""
-    for k in range(feet.shape[0]):
-        for leg in range(feet.shape[1]):
-            out[k, leg] = boundary_distance_leg(
-                feet[k, leg, 0],
-                feet[k, leg, 1],
-                feet[k, leg, 2],
-                directions[k, leg, 0],
-                directions[k, leg, 1],
-                p,
-                leg,
-                step,
-                tol,
-            )
 
