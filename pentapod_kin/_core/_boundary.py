@@ -83,4 +83,3 @@ def boundary_distance_leg(px, py, pz, dx, dy, p, leg, step, tol):
         else:
             outside = mid
     return inside
-
