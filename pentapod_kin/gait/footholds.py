@@ -65,6 +65,12 @@ def liftable(p: NDArray[np.float64], leg: int, points: NDArray[np.float64], lift
     return out
 
 
+@njit(inline="always", **JIT)
+def foot_velocity(vx: float, vy: float, wz: float, x: float, y: float) -> tuple[float, float]:
+    """Velocity (body frame) of a stance foot at ``(x, y)`` under the twist ``(vx, vy, wz)``."""
+    return -vx + wz * y, -vy - wz * x
+
+
 @njit(**JIT)
 def stance_times(feet_body: NDArray[np.float64], command: NDArray[np.float64], only: int,
                  p: NDArray[np.float64], lift: float, step: float, tol: float,
@@ -78,10 +84,7 @@ def stance_times(feet_body: NDArray[np.float64], command: NDArray[np.float64], o
     vx, vy, wz = command[0], command[1], command[2]
     for leg in range(feet_body.shape[0]):
         x, y, z = feet_body[leg, 0], feet_body[leg, 1], feet_body[leg, 2]
-        mx = my = 0.0
-        if only < 0 or leg == only:
-            mx = -vx + wz * y
-            my = -vy - wz * x
+        mx, my = foot_velocity(vx, vy, wz, x, y) if only < 0 or leg == only else (0.0, 0.0)
         speed = np.hypot(mx, my)
         ground = boundary_distance_leg(x, y, z, mx, my, p, leg, step, tol)
         high = boundary_distance_leg(x, y, z + lift, mx, my, p, leg, step, tol)
@@ -159,7 +162,7 @@ def best_duty(halves: NDArray[np.float64], touch: NDArray[np.float64],
     for i in range(halves.size):
         if not (halves[i] > 0.0 and swing[i] > 0.0 and level[i]):
             continue
-        speed = max(np.hypot(-vx + wz * touch[i, 1], -vy - wz * touch[i, 0]), STILL)
+        speed = max(np.hypot(*foot_velocity(vx, vy, wz, touch[i, 0], touch[i, 1])), STILL)
         stance = 2.0 * halves[i] / speed
         duty = stance / (stance + swing[i])
         if math.isnan(duty):
@@ -170,7 +173,7 @@ def best_duty(halves: NDArray[np.float64], touch: NDArray[np.float64],
 
 
 def foot_motion(command: np.ndarray, xy: np.ndarray) -> np.ndarray:
-    """Velocity (body frame) of stance feet at ``xy`` (..., 2) under ``command``."""
+    """:func:`foot_velocity` of stance feet at ``xy`` (..., 2) under ``command``, as arrays."""
     vx, vy, wz = command
     return np.stack([-vx + wz * xy[..., 1], -vy - wz * xy[..., 0]], axis=-1)
 
