@@ -521,38 +521,7 @@ def two_timer_events(pulses, tick, gap):
 # --- gait glue kernels: look-ahead, foothold search, swing masks ---
 
 
-def _reachable(robot, leg, point):
-    q = ik_leg(robot, leg, point)
-    return q is not None and within_limits(robot, leg, q)
-
-
-def boundary_march(robot, leg, foot, direction, step, tol):
-    """Distance along ``direction`` to the workspace boundary: steps of ``step``
-    out to the reach disc, then bisection to ``tol``; 0 outside, NaN if not moving."""
-    norm = math.hypot(*direction)
-    if norm == 0.0:
-        return math.nan
-    if not _reachable(robot, leg, foot):
-        return 0.0
-    ux, uy = direction[0] / norm, direction[1] / norm
-    hx, hy = foot[0] - robot.hip_positions[leg][0], foot[1] - robot.hip_positions[leg][1]
-    reach = robot.coxa + robot.femur + robot.tibia
-    along = hx * ux + hy * uy
-    t_max = -along + math.sqrt(max(along * along - (hx * hx + hy * hy) + reach * reach, 0.0))
-    inside, outside, t = 0.0, t_max, step
-    while t < t_max:
-        if not _reachable(robot, leg, (foot[0] + t * ux, foot[1] + t * uy, foot[2])):
-            outside = t
-            break
-        inside, t = t, t + step
-    while outside - inside > tol:
-        mid = 0.5 * (inside + outside)
-        point = (foot[0] + mid * ux, foot[1] + mid * uy, foot[2])
-        inside, outside = (mid, outside) if _reachable(robot, leg, point) else (inside, mid)
-    return inside
-
-
-def stance_times(robot, feet_body, command, only, lift, step, tol, margin):
+def stance_times(robot, feet_body, command, only, lift, margin):
     """Seconds each stance foot (body frame) has left under ``command``: the nearer
     boundary (ground, ``lift`` above) less ``margin``, over its speed; inf if still."""
     vx, vy, wz = command
@@ -564,20 +533,20 @@ def stance_times(robot, feet_body, command, only, lift, step, tol, margin):
         if speed <= 1e-9:
             out.append(math.inf)
             continue
-        room = min(boundary_march(robot, leg, (x, y, z + h), (mx, my), step, tol)
+        room = min(boundary_distance_exact(robot, (x, y, z + h), (mx, my), leg)
                    for h in (0.0, lift))
         out.append(max(room - margin, 0.0) / speed)
     return out
 
 
-def chord_halves(robot, leg, neutral, along, offsets, span, lift, step, tol, margin):
+def chord_halves(robot, leg, neutral, along, offsets, span, lift, margin):
     """Bases and half-stances of the chords of a foothold band (see the kernel)."""
     across = (-along[1], along[0])
     bases, halves = [], []
     for o in offsets:
         base = (neutral[0] + span * o * across[0], neutral[1] + span * o * across[1])
-        rooms = [boundary_march(robot, leg, (base[0], base[1], neutral[2] + h),
-                                (sign * along[0], sign * along[1]), step, tol)
+        rooms = [boundary_distance_exact(robot, (base[0], base[1], neutral[2] + h),
+                                         (sign * along[0], sign * along[1]), leg)
                  for h in (0.0, lift) for sign in (1.0, -1.0)]
         bases.append(base)
         halves.append(min(rooms) - margin)

@@ -9,11 +9,12 @@ from pentapod_kin import frames
 from pentapod_kin.gait import Planner, simulate
 from pentapod_kin.gait.footholds import (
     best_duty,
+    best_flat_foothold,
     chord_halves,
     foothold_candidates,
     stance_times,
 )
-from pentapod_kin.gait.swing import swing_masks
+from pentapod_kin.gait.swing import swing_masks, swing_times
 from pentapod_kin.gait.walk import all_down
 
 from . import reference
@@ -21,8 +22,8 @@ from . import reference
 ROBOT = pk.Robot()
 P = Planner(ROBOT, 0.01).params
 STEP, TOL = P.lookahead_step, P.lookahead_tolerance
-#: The march brackets the boundary to TOL; the two IKs may disagree on a point
-#: within round-off of it, which moves a bracket by at most one more TOL.
+#: The kernels' closed forms give the exit within TOL inside it; the two IKs may
+#: disagree on a point within round-off of it, which moves it by at most one more TOL.
 ROOM_TOL = 2 * TOL
 #: Feet mid-walk, body frame: every 10th state of a short walk.
 WALK = simulate(ROBOT, np.tile([0.1, 0.04, 0.3], (300, 1)))
@@ -41,8 +42,8 @@ def test_stance_times_match_the_reference(k, command, only):
     got = np.empty(ROBOT.n_legs)
     stance_times(fb, np.array(command), only, ROBOT._params, P.lift_height, STEP, TOL,
                  P.foothold_margin, got)
-    want = reference.stance_times(ROBOT, fb.tolist(), command, only, P.lift_height, STEP,
-                                  TOL, P.foothold_margin)
+    want = reference.stance_times(ROBOT, fb.tolist(), command, only, P.lift_height,
+                                  P.foothold_margin)
     speed = np.hypot(-command[0] + command[2] * fb[:, 1], -command[1] - command[2] * fb[:, 0])
     np.testing.assert_array_equal(np.isinf(got), np.isinf(want))
     finite = np.isfinite(want)
@@ -60,7 +61,7 @@ def test_chord_halves_match_the_reference(leg, angle, dz):
                  STEP, TOL, P.foothold_margin, bases, half)
     want_bases, want_half = reference.chord_halves(ROBOT, leg, neutral.tolist(), along.tolist(),
                                                    offsets.tolist(), P.chord_span,
-                                                   P.lift_height, STEP, TOL, P.foothold_margin)
+                                                   P.lift_height, P.foothold_margin)
     np.testing.assert_allclose(bases, want_bases, rtol=0, atol=1e-15)
     np.testing.assert_allclose(half, want_half, rtol=0, atol=ROOM_TOL)
 
@@ -91,6 +92,36 @@ def test_best_duty_finds_none_when_nothing_is_fit():
     touch = np.zeros((2, 3))
     assert best_duty(np.array([-1.0, 0.02]), touch, np.array([0.3, -1.0]),
                      np.ones(2, dtype=bool), np.array([0.1, 0.0, 0.0])) == -1
+
+
+@given(k=st.sampled_from(STATES), leg=st.integers(0, ROBOT.n_legs - 1), command=commands,
+       lift=st.sampled_from([0.5, 1.0, 2.0]), shift=st.floats(-0.03, 0.03),
+       centred=st.booleans())
+def test_the_bounded_foothold_search_finds_the_full_searchs_foothold(k, leg, command, lift,
+                                                                     shift, centred):
+    # the bounds only skip swings that cannot win: the index is the full search's
+    neutral = ROBOT.neutral_feet[leg] - [0.0, 0.0, ROBOT.stand_height]
+    motion = np.array([-command[0] + command[2] * neutral[1],
+                       -command[1] - command[2] * neutral[0]])
+    along = motion / max(np.hypot(*motion), 1e-9)
+    offsets = np.linspace(-1.0, 1.0, P.chord_count)
+    bases, half = np.empty((offsets.size, 2)), np.empty(offsets.size)
+    chord_halves(ROBOT._params, leg, neutral, along, offsets, P.chord_span, P.lift_height,
+                 STEP, TOL, P.foothold_margin, bases, half)
+    if centred:  # the crawl's rule: the middle chord only
+        half = np.where(offsets == 0.0, half, -1.0)
+    touch, halves = np.empty((2 * offsets.size, 3)), np.empty(2 * offsets.size)
+    foothold_candidates(half, bases, along, neutral[2], P.short_stance, touch, halves)
+    start = np.ascontiguousarray(feet_body(k)[leg]) + [shift, -shift, 0.0]
+    args = (ROBOT._params, leg, start)
+    timing = (lift * P.lift_height, ROBOT.servo_speed, P.min_swing_time, P.swing_samples,
+              P.rise_fraction)
+    swing = np.empty(touch.shape[0])
+    swing_times(*args, touch, *timing, swing)
+    want = best_duty(halves, touch, swing, np.ones(touch.shape[0], dtype=bool),
+                     np.array(command))
+    got = best_flat_foothold(*args, halves, touch, np.array(command), *timing)
+    assert got == want
 
 
 @given(seed=st.integers(0, 2**32 - 1), rise=st.sampled_from([0.15, 0.2, 0.5]))

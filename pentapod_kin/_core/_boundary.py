@@ -6,8 +6,10 @@ leaves it is found by marching in steps of ``step`` up to the outer reach bound
 (solved in closed form), then bisecting the bracket down to ``tol``. Features
 of the workspace narrower than ``step`` along the ray can be stepped over.
 
-The gait's look-ahead and foothold search use this march (with a posed body
-the ray changes depth, which :mod:`._exit`'s closed forms do not take);
+:func:`room_along` is what the gait's look-ahead and foothold search call:
+:mod:`._exit`'s closed forms for the robot's own parameters (the same answer
+within ``tol``, nothing stepped over, and several times fewer solves), this
+march for a posed body, whose ray changes depth and has no closed form.
 :func:`pentapod_kin.workspace.boundary_distance` uses :mod:`._exit`.
 """
 
@@ -16,6 +18,7 @@ import math
 from numba import njit
 
 from ._config import JIT
+from ._exit import exit_distance
 from ._frames import to_body
 from ._leg import ik_constants, solve_leg
 from ._params import N_PARAMS, PARAM_A, PARAM_B, PARAM_C, PARAM_HIP_X, PARAM_HIP_Y, PARAM_POSE
@@ -83,3 +86,16 @@ def boundary_distance_leg(px, py, pz, dx, dy, p, leg, step, tol):
         else:
             outside = mid
     return inside
+
+
+@njit(inline="always", **JIT)
+def room_along(px, py, pz, dx, dy, p, leg, step, tol, events):
+    """:func:`boundary_distance_leg`, by :func:`._exit.exit_distance` where it applies.
+
+    The closed forms take only the robot's own parameter array; a posed one
+    (more than ``N_PARAMS`` columns) is marched. ``events`` is the closed
+    forms' scratch (:data:`._exit.MAX_EVENTS` floats).
+    """
+    if p.shape[1] > N_PARAMS:
+        return boundary_distance_leg(px, py, pz, dx, dy, p, leg, step, tol)
+    return exit_distance(px, py, pz, dx, dy, p, leg, tol, events)

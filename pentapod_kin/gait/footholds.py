@@ -1,6 +1,6 @@
 """Look-ahead and footholds: how long a stance foot can stay, and where a swing should land.
 
-- Look-ahead: :func:`~pentapod_kin.workspace.boundary_distance`'s kernel along
+- Look-ahead: the workspace boundary distance (closed forms unposed, a march posed) along
   each stance foot's motion under the command (at ground height and at swing
   height) gives the stance time it has left.
 - Footholds: chords of the workspace parallel to the foot's motion are tried
@@ -20,17 +20,15 @@ import numpy as np
 from numba import njit
 from numpy.typing import NDArray
 
-from .._core._boundary import (
-    boundary_distance_leg,
-    solve_foot,
-)
+from .._core._boundary import room_along, solve_foot
 from .._core._config import JIT
+from .._core._exit import MAX_EVENTS
 from ..frames import pose_rotation
 from ..robot import Robot
 from .ground import Ground
 from .params import ResolvedGaitParams
 from .stability import landed_feet, margin, margin_batch
-from .swing import swing_time, swing_times
+from .swing import path_angle, path_point, swing_time, swing_times
 from .walk import Walk
 
 __all__ = ["Footholds", "liftable"]
@@ -82,12 +80,13 @@ def stance_times(feet_body: NDArray[np.float64], command: NDArray[np.float64], o
     its speed. With ``only >= 0`` the other legs do not move (inf).
     """
     vx, vy, wz = command[0], command[1], command[2]
+    events = np.empty(MAX_EVENTS)
     for leg in range(feet_body.shape[0]):
         x, y, z = feet_body[leg, 0], feet_body[leg, 1], feet_body[leg, 2]
         mx, my = foot_velocity(vx, vy, wz, x, y) if only < 0 or leg == only else (0.0, 0.0)
         speed = np.hypot(mx, my)
-        ground = boundary_distance_leg(x, y, z, mx, my, p, leg, step, tol)
-        high = boundary_distance_leg(x, y, z + lift, mx, my, p, leg, step, tol)
+        ground = room_along(x, y, z, mx, my, p, leg, step, tol, events)
+        high = room_along(x, y, z + lift, mx, my, p, leg, step, tol, events)
         # np.fmin: a NaN side gives way to the other
         room = high if math.isnan(ground) or ground > high else ground
         room -= foothold_margin
@@ -116,6 +115,7 @@ def chord_halves(p: NDArray[np.float64], leg: int, neutral: NDArray[np.float64],
     """
     ax, ay = along[0], along[1]
     cx, cy = -ay, ax
+    events = np.empty(MAX_EVENTS)
     for i in range(offsets.size):
         shift = span * offsets[i]
         bx = neutral[0] + shift * cx
@@ -123,8 +123,8 @@ def chord_halves(p: NDArray[np.float64], leg: int, neutral: NDArray[np.float64],
         bases[i, 0], bases[i, 1] = bx, by
         room = math.inf
         for height, sign in ((0.0, 1.0), (0.0, -1.0), (lift, 1.0), (lift, -1.0)):
-            room = _nan_min(room, boundary_distance_leg(
-                bx, by, neutral[2] + height, sign * ax, sign * ay, p, leg, step, tol))
+            room = _nan_min(room, room_along(
+                bx, by, neutral[2] + height, sign * ax, sign * ay, p, leg, step, tol, events))
         half[i] = room - foothold_margin
 
 
@@ -172,10 +172,60 @@ def best_duty(halves: NDArray[np.float64], touch: NDArray[np.float64],
     return best if math.isfinite(best_duty) else -1
 
 
-def foot_motion(command: np.ndarray, xy: np.ndarray) -> np.ndarray:
-    """:func:`foot_velocity` of stance feet at ``xy`` (..., 2) under ``command``, as arrays."""
-    vx, vy, wz = command
-    return np.stack([-vx + wz * xy[..., 1], -vy - wz * xy[..., 0]], axis=-1)
+#: Relative slack on the bounds of :func:`best_flat_foothold`, far above
+#: rounding: a bound may only ever skip a swing that cannot win.
+_BOUND_SLACK = 1e-9
+
+
+@njit(**JIT)
+def best_flat_foothold(p: NDArray[np.float64], leg: int, start: NDArray[np.float64],
+                       halves: NDArray[np.float64], touch: NDArray[np.float64],
+                       command: NDArray[np.float64], lift: float, servo_speed: float,
+                       min_time: float, samples: int, rise: float) -> int:
+    """:func:`best_duty` of :func:`~.swing.swing_times` from ``start``, on level ground.
+
+    The same index, timing few swings in full: candidates are taken longest
+    stance first; one whose duty factor cannot beat the best so far even
+    with the shortest swing ends the search; the joint changes between five
+    of the path's samples (rise, middle, descent) bound a swing's time from
+    below and skip it, and a full timing stops once it is too slow to win.
+    """
+    vx, vy, wz = command[0], command[1], command[2]
+    n = halves.size
+    stance = np.empty(n)
+    for i in range(n):
+        speed = max(np.hypot(*foot_velocity(vx, vy, wz, touch[i, 0], touch[i, 1])), STILL)
+        stance[i] = 2.0 * halves[i] / speed if halves[i] > 0.0 else -1.0
+    theta, phi, alpha, ok = solve_foot(start[0], start[1], start[2], p, leg)
+    if not ok:  # every path starts outside the workspace
+        return -1
+    marks = (int(math.ceil(rise * samples)), samples // 2,
+             int(math.floor((1.0 - rise) * samples)), samples)
+    best, best_duty = -1, -math.inf
+    for i in np.argsort(-stance, kind="mergesort"):
+        s = stance[i]
+        if not s > 0.0 or s / (s + min_time) < best_duty:
+            break  # sorted: no later candidate can win either
+        low, fit, q0, q1, q2 = 0.0, True, theta, phi, alpha
+        for m in marks:
+            a, b, c, ok = solve_foot(*path_point(start, touch[i], lift, m / samples, rise),
+                                     p, leg)
+            fit &= ok
+            low += max(abs(a - q0), max(abs(b - q1), abs(c - q2)))
+            q0, q1, q2 = a, b, c
+        if not fit:
+            continue
+        if s / (s + max(low * (1.0 - _BOUND_SLACK) / servo_speed, min_time)) < best_duty:
+            continue
+        budget = (math.inf if best < 0 else
+                  s * (1.0 - best_duty) / best_duty * servo_speed * (1.0 + _BOUND_SLACK))
+        total = path_angle(p, leg, start, touch[i], lift, samples, rise, budget)
+        if not 0.0 <= total < math.inf:
+            continue
+        duty = s / (s + max(total / servo_speed, min_time))
+        if duty > best_duty or (duty == best_duty and i < best):
+            best, best_duty = i, duty
+    return best
 
 
 class Footholds:
@@ -189,7 +239,6 @@ class Footholds:
         self._half = np.empty(params.chord_count)
         self._halves = np.empty(2 * params.chord_count)
         self._swing = np.empty(2 * params.chord_count)
-        self._all_level = np.ones(2 * params.chord_count, dtype=np.bool_)
         self._support_points: list[np.ndarray] = []
 
     def find_support_points(self, neutral: np.ndarray) -> None:
@@ -251,8 +300,6 @@ class Footholds:
 
     def _level(self, walk: Walk, touch: np.ndarray, swing: np.ndarray) -> np.ndarray:
         """Mask of body-frame footholds away from a block's edge once lowering starts."""
-        if self.ground.flat:
-            return self._all_level
         lowering = (1.0 - self.params.rise_fraction) * np.maximum(swing, 0.0)
         return self.ground.level(self.ground.predict(walk.pose, walk.command, touch, lowering))
 
@@ -272,11 +319,12 @@ class Footholds:
         p = self.params
         neutral = self.neutral(walk, leg)
         ground = neutral[2]
-        motion = foot_motion(command, neutral[:2])
-        speed = math.hypot(motion[0], motion[1])
+        vx, vy, wz = command.tolist()  # Python floats: no small-array arithmetic
+        mx, my = -vx + wz * float(neutral[1]), -vy - wz * float(neutral[0])  # foot_velocity
+        speed = math.hypot(mx, my)
         if speed <= STILL:
             return neutral
-        along = motion / speed
+        along = np.array([mx / speed, my / speed])
         k = self._offsets.size
         bases, half = self._bases, self._half
         chord_halves(walk.leg_params, leg, neutral, along, self._offsets, p.chord_span,
@@ -290,10 +338,15 @@ class Footholds:
         foothold_candidates(half, bases, along, ground, p.short_stance, touch, halves)
         if not self.ground.flat:
             touch = self.ground.body(walk.pose, touch)
-        swing_times(walk.leg_params, leg, walk.swing_start(leg), touch, p.lift_height,
-                    self.robot.servo_speed, p.min_swing_time, p.swing_samples,
-                    p.rise_fraction, swing)
-        best = best_duty(halves, touch, swing, self._level(walk, touch, swing), command)
+        start, speed = walk.swing_start(leg), self.robot.servo_speed
+        if self.ground.flat:
+            best = best_flat_foothold(walk.leg_params, leg, start, halves, touch, command,
+                                      p.lift_height, speed, p.min_swing_time,
+                                      p.swing_samples, p.rise_fraction)
+        else:
+            swing_times(walk.leg_params, leg, start, touch, p.lift_height, speed,
+                        p.min_swing_time, p.swing_samples, p.rise_fraction, swing)
+            best = best_duty(halves, touch, swing, self._level(walk, touch, swing), command)
         return touch[best] if best >= 0 else neutral
 
     def supporting(self, walk: Walk, leg: int, stuck: int) -> np.ndarray | None:

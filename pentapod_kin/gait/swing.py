@@ -183,6 +183,39 @@ def swing_kernel(p: _F, pose: _F, feet: _F, swing_body: _F, contact: _B, phase: 
         feet[leg, 2] = wz
 
 
+@njit(inline="always", **JIT)
+def path_point(foot: _F, target: _F, lift: float, u: float,
+                rise: float) -> tuple[float, float, float]:
+    """Body-frame point of a swing from ``foot`` to ``target`` at phase ``u``."""
+    s, height = profile(u, rise)
+    return (foot[0] + (target[0] - foot[0]) * s,
+            foot[1] + (target[1] - foot[1]) * s,
+            foot[2] + (target[2] - foot[2]) * s + lift * height)
+
+
+@njit(**JIT)
+def path_angle(p: _F, leg: int, foot: _F, target: _F, lift: float, samples: int, rise: float,
+               budget: float) -> float:
+    """Sum over the ``samples`` steps of a swing of its largest joint change, radians.
+
+    -1 if the path leaves the workspace; inf as soon as the sum passes
+    ``budget`` (the caller's way to stop a swing that cannot be fast enough).
+    """
+    total = 0.0
+    q0 = q1 = q2 = 0.0
+    for i in range(samples + 1):
+        theta, phi, alpha, ok = solve_foot(*path_point(foot, target, lift, i / samples, rise),
+                                           p, leg)
+        if not ok:
+            return -1.0
+        if i > 0:
+            total += max(abs(theta - q0), max(abs(phi - q1), abs(alpha - q2)))
+            if total > budget:
+                return np.inf
+        q0, q1, q2 = theta, phi, alpha
+    return total
+
+
 @njit(**JIT)
 def swing_time(p: _F, leg: int, foot: _F, target: _F, lift: float, servo_speed: float,
                min_time: float, samples: int, rise: float) -> float:
@@ -191,25 +224,10 @@ def swing_time(p: _F, leg: int, foot: _F, target: _F, lift: float, servo_speed: 
     -1 if its path leaves the workspace.
 
     The duration is the sum over ``samples`` path steps of the largest joint
-    change, divided by the servo speed, and at least ``min_time``.
+    change (:func:`path_angle`), divided by the servo speed, and at least ``min_time``.
     """
-    total = 0.0
-    q0 = q1 = q2 = 0.0
-    for i in range(samples + 1):
-        u = i / samples
-        s, height = profile(u, rise)
-        theta, phi, alpha, ok = solve_foot(
-            foot[0] + (target[0] - foot[0]) * s,
-            foot[1] + (target[1] - foot[1]) * s,
-            foot[2] + (target[2] - foot[2]) * s + lift * height,
-            p, leg,
-        )
-        if not ok:
-            return -1.0
-        if i > 0:
-            total += max(abs(theta - q0), max(abs(phi - q1), abs(alpha - q2)))
-        q0, q1, q2 = theta, phi, alpha
-    return max(total / servo_speed, min_time)
+    total = path_angle(p, leg, foot, target, lift, samples, rise, np.inf)
+    return -1.0 if total < 0.0 else max(total / servo_speed, min_time)
 
 
 @njit(**JIT)
