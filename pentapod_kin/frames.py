@@ -19,7 +19,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import ArrayLike
 
-from ._core._frames import rotation_rows, rotations_kernel
+from ._core._frames import points_to_body, points_to_world, rotation_rows, rotations_kernel
 
 __all__ = ["body_to_world", "pose_rotation", "pose_to_body", "pose_to_world", "rotation",
            "world_to_body"]
@@ -154,9 +154,17 @@ def pose_rotation(pose: np.ndarray) -> np.ndarray:
 
 def pose_to_world(pose: np.ndarray, points_body: np.ndarray) -> np.ndarray:
     """World coordinates of body-frame points ``(..., 3)`` for one pose, unchecked."""
-    return pose[:3] + points_body @ pose_rotation(pose).T
+    return _transformed(points_to_world, pose, points_body)
 
 
 def pose_to_body(pose: np.ndarray, points_world: np.ndarray) -> np.ndarray:
     """Body-frame coordinates of world points ``(..., 3)`` for one pose, unchecked."""
-    return (points_world - pose[:3]) @ pose_rotation(pose)
+    return _transformed(points_to_body, pose, points_world)
+
+
+def _transformed(kernel: Any, pose: np.ndarray, points: Any) -> np.ndarray:
+    """``kernel`` (a :mod:`._core._frames` point transform) over ``points`` of any batch shape."""
+    p = np.asarray(points, dtype=np.float64)
+    out = np.empty(p.shape)
+    kernel(pose, p.reshape(-1, 3), out.reshape(-1, 3))
+    return out

@@ -14,7 +14,8 @@ from pentapod_kin.gait.footholds import (
     foothold_candidates,
     stance_times,
 )
-from pentapod_kin.gait.swing import swing_masks, swing_times
+from pentapod_kin.gait.ground import Ground
+from pentapod_kin.gait.swing import hold_in_world, swing_masks, swing_times
 from pentapod_kin.gait.walk import all_down
 
 from . import reference
@@ -140,3 +141,28 @@ def test_swing_masks_match_the_reference(seed, rise):
     assert all_down(contact, active) == all(c or not a for c, a in zip(contact, active,
                                                                           strict=True))
 
+
+
+@given(seed=st.integers(0, 2**32 - 1), rise=st.sampled_from([0.15, 0.2, 0.5]))
+def test_holding_swings_on_level_ground_matches_the_terrain_path(seed, rise):
+    # the compiled flat-ground pass against the general one on a terrain of height 0
+    rng = np.random.default_rng(seed)
+    planners = [Planner(ROBOT, 0.01) for _ in range(2)]
+    walks = [p._walk for p in planners]
+    n = ROBOT.n_legs
+    contact, active = rng.random(n) > 0.5, rng.random(n) > 0.2
+    phase = np.where(contact, 0.0, rng.choice([0.0, rise, 0.5, 1.0 - rise, 0.99], n))
+    pose = np.concatenate([rng.normal(0.0, 0.1, 3), rng.normal(0.0, 0.2, 3)])
+    target_body, target_world = rng.normal(size=(n, 3)), rng.normal(size=(n, 3))
+    for w in walks:
+        w.contact[:], w.active[:], w.phase[:], w.pose[:] = contact, active, phase, pose
+        w.target_body[:], w.target_world[:] = target_body, target_world
+    level = Ground(None, P)
+    assert level.flat
+    zero = Ground(lambda x, y: np.zeros(np.shape(x)), P)
+    assert not zero.flat
+    hold_in_world(walks[0], level, rise)
+    hold_in_world(walks[1], zero, rise)
+    np.testing.assert_allclose(walks[0].target_world, walks[1].target_world, rtol=0,
+                               atol=1e-15)
+    np.testing.assert_allclose(walks[0].target_body, walks[1].target_body, rtol=0, atol=1e-15)

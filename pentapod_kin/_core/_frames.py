@@ -50,6 +50,24 @@ def to_world(r, pose, x, y, z):
 
 
 @njit(**JIT)
+def points_to_body(pose, points, out):
+    """World points ``(K, 3)`` -> body frame of one ``pose``, into ``out`` ``(K, 3)``."""
+    r = rotation_rows(pose[3], pose[4], pose[5])
+    for k in range(points.shape[0]):
+        out[k, 0], out[k, 1], out[k, 2] = to_body(r, pose, points[k, 0], points[k, 1],
+                                                  points[k, 2])
+
+
+@njit(**JIT)
+def points_to_world(pose, points, out):
+    """Body points ``(K, 3)`` of one ``pose`` -> world frame, into ``out`` ``(K, 3)``."""
+    r = rotation_rows(pose[3], pose[4], pose[5])
+    for k in range(points.shape[0]):
+        out[k, 0], out[k, 1], out[k, 2] = to_world(r, pose, points[k, 0], points[k, 1],
+                                                   points[k, 2])
+
+
+@njit(**JIT)
 def integrate(pose, vx, vy, wz, duration, out):
     """Pose after ``duration`` at the constant body-frame twist (exact arc).
 

@@ -306,6 +306,23 @@ def held(walk: Walk, rise: float) -> tuple[np.ndarray, np.ndarray]:
     return masks[2], points
 
 
+@njit(**JIT)
+def hold_on_level_ground(pose: _F, contact: _B, active: _B, phase: _F, rise: float,
+                         target_body: _F, target_world: _F) -> None:
+    """:func:`hold_in_world` on flat ground at ``z = 0``, in one compiled pass."""
+    r = rotation_rows(pose[3], pose[4], pose[5])
+    for leg in range(contact.size):
+        if contact[leg] or not active[leg]:
+            continue
+        if phase[leg] < 1.0 - rise:  # not lowered yet: the target rides with the body
+            x, y, _ = to_world(r, pose, target_body[leg, 0], target_body[leg, 1],
+                               target_body[leg, 2])
+            target_world[leg, 0], target_world[leg, 1], target_world[leg, 2] = x, y, 0.0
+        bx, by, bz = to_body(r, pose, target_world[leg, 0], target_world[leg, 1],
+                             target_world[leg, 2])
+        target_body[leg, 0], target_body[leg, 1], target_body[leg, 2] = bx, by, bz
+
+
 def hold_in_world(walk: Walk, ground: Ground, rise: float) -> None:
     """Keep swings vertical in the world where they are low.
 
@@ -316,6 +333,10 @@ def hold_in_world(walk: Walk, ground: Ground, rise: float) -> None:
     between, the target moves with the body and stays on the ground under
     it.
     """
+    if ground.flat:
+        hold_on_level_ground(walk.pose, walk.contact, walk.active, walk.phase, rise,
+                             walk.target_body, walk.target_world)
+        return
     masks, _, moving = _masks(walk, rise)
     if moving:
         walk.target_world[masks[3]] = ground.world(walk.pose, walk.target_body[masks[3]])
