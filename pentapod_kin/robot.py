@@ -25,7 +25,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
-from ._core._params import pack_params
+from ._core._params import pack_boundary_params, pack_params
 from ._robot_defaults import (
     DEFAULT_SERVO,
     SPEED_ROOM,
@@ -149,7 +149,7 @@ class Robot:
     ...     mount_angles=[0.5, 1.57, 2.6, 3.7, 4.71, 5.8])
     """
 
-    __slots__ = (*_FIELDS, "_params")
+    __slots__ = (*_FIELDS, "_params", "_boundary_params")
 
     # The fields, set once in __init__ (the instance is frozen); arrays are read-only float64.
     n_legs: int
@@ -166,6 +166,7 @@ class Robot:
     stand_height: float
     neutral_feet: NDArray[np.float64]
     _params: NDArray[np.float64]
+    _boundary_params: NDArray[np.float64]
 
     def __init__(
         self,
@@ -259,6 +260,8 @@ class Robot:
         set_(self, "_params", _readonly(pack_params(
             self.hip_positions, self.mount_angles, self.coxa, self.femur, self.tibia,
             self.joint_limits)))
+        set_(self, "_boundary_params", _readonly(pack_boundary_params(
+            self.femur, self.tibia, self.joint_limits)))
 
     def __setattr__(self, name: str, value: Any) -> None:
         raise AttributeError(f"Robot is frozen; cannot set {name!r} (use Robot.replace)")

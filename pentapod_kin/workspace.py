@@ -88,7 +88,8 @@ def boundary_distance(robot: Robot, feet: ArrayLike, directions: ArrayLike) -> n
     if is_pose_candidate(feet, robot) and is_pose_candidate(directions, robot):
         # one pose, as kinematics.inverse: the kernel checks the shapes
         out = np.empty(feet.shape[0])
-        if _exit_distance_pose(feet, directions, robot._params, out, TOLERANCE):
+        if _exit_distance_pose(feet, directions, robot._params, robot._boundary_params, out,
+                               TOLERANCE):
             return out
     check_robot(robot)
     n = robot.n_legs
@@ -103,8 +104,8 @@ def boundary_distance(robot: Robot, feet: ArrayLike, directions: ArrayLike) -> n
     f = np.ascontiguousarray(np.broadcast_to(f, (*batch, n, 3)), dtype=np.float64)
     u = np.ascontiguousarray(np.broadcast_to(u, (*batch, n, 2)), dtype=np.float64)
     out = np.empty((*batch, n))
-    exit_distance_kernel(f.reshape(-1, n, 3), u.reshape(-1, n, 2), robot._params, TOLERANCE,
-                         out.reshape(-1, n))
+    exit_distance_kernel(f.reshape(-1, n, 3), u.reshape(-1, n, 2), robot._params,
+                         robot._boundary_params, TOLERANCE, out.reshape(-1, n))
     return out
 
 

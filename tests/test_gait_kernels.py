@@ -41,8 +41,8 @@ def feet_body(k):
 def test_stance_times_match_the_reference(k, command, only):
     fb = np.ascontiguousarray(feet_body(k))
     got = np.empty(ROBOT.n_legs)
-    stance_times(fb, np.array(command), only, ROBOT._params, P.lift_height, STEP, TOL,
-                 P.foothold_margin, got)
+    stance_times(fb, np.array(command), only, ROBOT._params, ROBOT._boundary_params,
+                 P.lift_height, STEP, TOL, P.foothold_margin, got)
     want = reference.stance_times(ROBOT, fb.tolist(), command, only, P.lift_height,
                                   P.foothold_margin)
     speed = np.hypot(-command[0] + command[2] * fb[:, 1], -command[1] - command[2] * fb[:, 0])
@@ -58,8 +58,8 @@ def test_chord_halves_match_the_reference(leg, angle, dz):
     along = np.array([np.cos(angle), np.sin(angle)])
     offsets = np.linspace(-1.0, 1.0, P.chord_count)
     bases, half = np.empty((offsets.size, 2)), np.empty(offsets.size)
-    chord_halves(ROBOT._params, leg, neutral, along, offsets, P.chord_span, P.lift_height,
-                 STEP, TOL, P.foothold_margin, bases, half)
+    chord_halves(ROBOT._params, ROBOT._boundary_params, leg, neutral, along, offsets,
+                 P.chord_span, P.lift_height, STEP, TOL, P.foothold_margin, bases, half)
     want_bases, want_half = reference.chord_halves(ROBOT, leg, neutral.tolist(), along.tolist(),
                                                    offsets.tolist(), P.chord_span,
                                                    P.lift_height, P.foothold_margin)
@@ -107,8 +107,8 @@ def test_the_bounded_foothold_search_finds_the_full_searchs_foothold(k, leg, com
     along = motion / max(np.hypot(*motion), 1e-9)
     offsets = np.linspace(-1.0, 1.0, P.chord_count)
     bases, half = np.empty((offsets.size, 2)), np.empty(offsets.size)
-    chord_halves(ROBOT._params, leg, neutral, along, offsets, P.chord_span, P.lift_height,
-                 STEP, TOL, P.foothold_margin, bases, half)
+    chord_halves(ROBOT._params, ROBOT._boundary_params, leg, neutral, along, offsets,
+                 P.chord_span, P.lift_height, STEP, TOL, P.foothold_margin, bases, half)
     if centred:  # the crawl's rule: the middle chord only
         half = np.where(offsets == 0.0, half, -1.0)
     touch, halves = np.empty((2 * offsets.size, 3)), np.empty(2 * offsets.size)

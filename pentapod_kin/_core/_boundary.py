@@ -89,13 +89,13 @@ def boundary_distance_leg(px, py, pz, dx, dy, p, leg, step, tol):
 
 
 @njit(inline="always", **JIT)
-def room_along(px, py, pz, dx, dy, p, leg, step, tol, events):
+def room_along(px, py, pz, dx, dy, p, q, leg, step, tol, events):
     """:func:`boundary_distance_leg`, by :func:`._exit.exit_distance` where it applies.
 
-    The closed forms take only the robot's own parameter array; a posed one
-    (more than ``N_PARAMS`` columns) is marched. ``events`` is the closed
-    forms' scratch (:data:`._exit.MAX_EVENTS` floats).
+    The closed forms take only the robot's own parameter array (with ``q``,
+    its boundary table); a posed one (more than ``N_PARAMS`` columns) is
+    marched. ``events`` is the closed forms' scratch (:data:`._exit.MAX_EVENTS` floats).
     """
     if p.shape[1] > N_PARAMS:
         return boundary_distance_leg(px, py, pz, dx, dy, p, leg, step, tol)
-    return exit_distance(px, py, pz, dx, dy, p, leg, tol, events)
+    return exit_distance(px, py, pz, dx, dy, p, q, leg, tol, events)

@@ -39,18 +39,19 @@ from numba import njit, types
 from ._config import JIT
 from ._leg import ik_constants, solve_leg
 from ._params import (
+    BOUNDARY_COXA,
+    BOUNDARY_KNEE_REACH,
+    BOUNDARY_KNEES,
+    BOUNDARY_REACH,
     PARAM_A,
-    PARAM_B,
     PARAM_C,
     PARAM_COS,
     PARAM_HIP_X,
     PARAM_HIP_Y,
     PARAM_HIP_Z,
-    PARAM_LIMITS,
     PARAM_SIN,
 )
 from ._pose import pose_signatures
-from ._vmath import sincos
 
 #: Crossings of one ray with the boundary curves: 2 radii for each of six
 #: circles and for ``E_x = 0`` one (two points each), three half-lines; and
@@ -64,6 +65,9 @@ _FOLD_SLACK = 1e-9
 
 #: A first crossing nearer than this, metres, gets the foot itself checked.
 _NEAR = 1e-6
+
+#: The sine of ``theta = pi`` as rounded (the line where the coxa angle jumps).
+_SIN_PI = math.sin(math.pi)
 
 
 @njit(inline="always", **JIT)
@@ -108,42 +112,39 @@ def _knee_circle(events, i, kx, ky, c, ey, a, along, h2):
 
 
 @njit(inline="always", **JIT)
-def _line(events, i, theta, x, y, ux, uy):
-    """Write where the ray crosses the half-line from the hip at coxa angle ``theta``.
+def _line(events, i, s, c, x, y, ux, uy):
+    """Write where the ray crosses the half-line from the hip at coxa angle ``atan2(s, c)``.
 
     NaN where it does not (parallel, or on the opposite half-line).
     """
-    s, c = sincos(theta)
     t = (y * s - x * c) / (ux * c - uy * s)
     on = (x + t * ux) * s + (y + t * uy) * c >= 0.0
     events[i] = t if on else math.nan
 
 
 @njit(**JIT)
-def ray_events(events, x, y, ux, uy, ey, p, leg):
+def ray_events(events, x, y, ux, uy, ey, p, q, leg):
     """Fill ``events`` (:data:`MAX_EVENTS`) with the ray's crossings of every boundary curve.
 
     ``(x, y)`` is the foot and ``(ux, uy)`` the unit direction in the leg
-    frame (hip at the origin), ``ey`` the depth below the hip. Entries with no
-    crossing are NaN.
+    frame (hip at the origin), ``ey`` the depth below the hip; ``q`` is the
+    robot's boundary table (:func:`._params.pack_boundary_params`). Entries
+    with no crossing are NaN.
     """
-    a, b, c = p[leg, PARAM_A], p[leg, PARAM_B], p[leg, PARAM_C]
-    lim = PARAM_LIMITS
+    a, c = p[leg, PARAM_A], p[leg, PARAM_C]
     along = x * ux + y * uy
     h2 = x * x + y * y
-    _circle(events, 0, abs(b - c), ey, a, along, h2)
-    _circle(events, 4, b + c, ey, a, along, h2)
+    _circle(events, 0, q[leg, BOUNDARY_REACH], ey, a, along, h2)
+    _circle(events, 4, q[leg, BOUNDARY_REACH + 1], ey, a, along, h2)
     for i in range(2):
-        cos_alpha = sincos(p[leg, lim + 4 + i])[1]
-        d = math.sqrt(max(b * b + c * c - 2.0 * b * c * cos_alpha, 0.0))
-        _circle(events, 8 + 4 * i, d, ey, a, along, h2)
-        sin_phi, cos_phi = sincos(p[leg, lim + 2 + i])
-        # the knee of femur angle phi: b (sin psi, cos psi), psi = 3 pi / 2 - phi
-        _knee_circle(events, 16 + 4 * i, -b * cos_phi, -b * sin_phi, c, ey, a, along, h2)
-        _line(events, 26 + i, p[leg, lim + i], x, y, ux, uy)
+        _circle(events, 8 + 4 * i, q[leg, BOUNDARY_KNEE_REACH + i], ey, a, along, h2)
+        knee = BOUNDARY_KNEES + 2 * i
+        _knee_circle(events, 16 + 4 * i, q[leg, knee], q[leg, knee + 1], c, ey, a, along, h2)
+        coxa = BOUNDARY_COXA + 2 * i
+        _line(events, 26 + i, q[leg, coxa], q[leg, coxa + 1], x, y, ux, uy)
     # phi jumps where E_x changes sign only above the femur joint
     _radius(events, 24, a if ey <= 0.0 else math.nan, along, h2)
-    _line(events, 28, math.pi, x, y, ux, uy)
+    _line(events, 28, _SIN_PI, -1.0, x, y, ux, uy)
     events[29] = events[30] = events[31] = math.nan
 
 
@@ -178,13 +179,14 @@ def _inside_both(px, py, pz, ux, uy, t1, t2, p, leg):
 
 
 @njit(**JIT)
-def exit_distance(px, py, pz, dx, dy, p, leg, tol, events):
+def exit_distance(px, py, pz, dx, dy, p, q, leg, tol, events):
     """How far the foot ``(px, py, pz)`` moves along ``(dx, dy)`` inside the workspace.
 
     The same answer as :func:`._boundary.boundary_distance_leg` (0 outside,
     NaN for a zero or non-finite direction or a non-finite foot, otherwise
     within ``tol`` inside the boundary), with no part of the workspace
-    stepped over. ``events`` is scratch of :data:`MAX_EVENTS` floats.
+    stepped over. ``q`` is the robot's boundary table, ``events`` scratch of
+    :data:`MAX_EVENTS` floats.
     """
     norm = math.sqrt(dx * dx + dy * dy)
     if not (norm > 0.0 and norm < math.inf):
@@ -196,7 +198,7 @@ def exit_distance(px, py, pz, dx, dy, p, leg, tol, events):
     cg, sg = p[leg, PARAM_COS], p[leg, PARAM_SIN]
     x = cg * (px - hx) + sg * (py - hy)  # leg frame, as solve_leg_reach
     y = cg * (py - hy) - sg * (px - hx)
-    ray_events(events, x, y, cg * ux + sg * uy, cg * uy - sg * ux, hz - pz, p, leg)
+    ray_events(events, x, y, cg * ux + sg * uy, cg * uy - sg * ux, hz - pz, p, q, leg)
     # the gap before the first crossing holds the foot itself, unless the
     # crossing is so near that rounding could have put it on the wrong side
     if _next_event(events, 0.0) < _NEAR and not _inside(px, py, pz, ux, uy, 0.0, p, leg):
@@ -226,18 +228,18 @@ def exit_distance(px, py, pz, dx, dy, p, leg, tol, events):
 
 
 @njit(**JIT)
-def exit_distance_kernel(feet, directions, p, tol, out):
+def exit_distance_kernel(feet, directions, p, q, tol, out):
     """Distances ``(M, n)`` for feet ``(M, n, 3)`` and directions ``(M, n, 2)``."""
     events = np.empty(MAX_EVENTS)
     for k in range(feet.shape[0]):
         for leg in range(feet.shape[1]):
             out[k, leg] = exit_distance(feet[k, leg, 0], feet[k, leg, 1], feet[k, leg, 2],
-                                        directions[k, leg, 0], directions[k, leg, 1], p, leg,
-                                        tol, events)
+                                        directions[k, leg, 0], directions[k, leg, 1], p, q,
+                                        leg, tol, events)
 
 
-@njit(pose_signatures(2, types.Array(types.float64, 1, "A"), types.float64), **JIT)
-def exit_distance_pose_kernel(feet, directions, p, out, tol):
+@njit(pose_signatures(2, types.Array(types.float64, 1, "A"), types.float64, tables=2), **JIT)
+def exit_distance_pose_kernel(feet, directions, p, q, out, tol):
     """:func:`exit_distance_kernel` for one pose: feet ``(n, 3)``, directions ``(n, 2)``.
 
     Compiled as the kernels of :mod:`._pose` (any strides; anything else is a
@@ -250,5 +252,5 @@ def exit_distance_pose_kernel(feet, directions, p, out, tol):
     events = np.empty(MAX_EVENTS)
     for leg in range(n):
         out[leg] = exit_distance(feet[leg, 0], feet[leg, 1], feet[leg, 2], directions[leg, 0],
-                                 directions[leg, 1], p, leg, tol, events)
+                                 directions[leg, 1], p, q, leg, tol, events)
     return True

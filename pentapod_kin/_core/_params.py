@@ -36,3 +36,34 @@ def pack_params(hip_positions: np.ndarray, mount_angles: np.ndarray, coxa: float
     p[:, PARAM_C] = tibia
     p[:, PARAM_LIMITS:] = joint_limits.reshape(n_legs, 6)
     return p
+
+
+#: Columns of the workspace-boundary table (``Robot._boundary_params``), one row
+#: per leg: the constants of the boundary curves that :mod:`._exit` meets a
+#: ray with, derived once from the geometry rather than on every ray. Radii of
+#: the reach circles ``|B - C|`` and ``B + C``, of the knee-limit circles at
+#: alpha lo and hi; the knee ``(x, y)`` at phi lo and at phi hi; ``(sin, cos)``
+#: of theta lo and of theta hi. A table of its own, so ``N_PARAMS`` (which
+#: every kernel's on-disk cache holds as a constant) stays as it is.
+BOUNDARY_REACH = 0  # 0, 1
+BOUNDARY_KNEE_REACH = 2  # 2, 3
+BOUNDARY_KNEES = 4  # 4..7
+BOUNDARY_COXA = 8  # 8..11
+N_BOUNDARY = 12
+
+
+def pack_boundary_params(femur: float, tibia: float, joint_limits: np.ndarray) -> np.ndarray:
+    """Pack one robot's workspace-boundary table, ``(n_legs, N_BOUNDARY)``."""
+    limits = joint_limits.reshape(-1, 6)
+    b, c = femur, tibia
+    q = np.empty((limits.shape[0], N_BOUNDARY))
+    q[:, BOUNDARY_REACH] = abs(b - c)
+    q[:, BOUNDARY_REACH + 1] = b + c
+    q[:, BOUNDARY_KNEE_REACH : BOUNDARY_KNEE_REACH + 2] = np.sqrt(
+        np.maximum(b * b + c * c - 2.0 * b * c * np.cos(limits[:, 4:6]), 0.0))
+    for i in range(2):  # the knee of femur angle phi: B (sin psi, cos psi), psi = 3 pi / 2 - phi
+        q[:, BOUNDARY_KNEES + 2 * i] = -b * np.cos(limits[:, 2 + i])
+        q[:, BOUNDARY_KNEES + 2 * i + 1] = -b * np.sin(limits[:, 2 + i])
+        q[:, BOUNDARY_COXA + 2 * i] = np.sin(limits[:, i])
+        q[:, BOUNDARY_COXA + 2 * i + 1] = np.cos(limits[:, i])
+    return q

@@ -40,13 +40,14 @@ _MASK = types.Array(types.boolean, 1, "A")
 _POINTS = types.Array(types.float64, 3, "A")
 
 
-def pose_signatures(inputs, *outputs):
-    """Return the signature ``boolean(*inputs, params, *outputs)``, in a list.
+def pose_signatures(inputs, *outputs, tables=1):
+    """Return the signature ``boolean(*inputs, *params, *outputs)``, in a list.
 
     ``inputs`` is the count of float64 input arrays: 2-D, any strides,
-    read-only (a writeable array is taken as one).
+    read-only (a writeable array is taken as one); ``tables`` the count of
+    the robot's parameter arrays (``Robot._params`` and its like).
     """
-    return [types.boolean(*[_INPUT] * inputs, _PARAMS, *outputs)]
+    return [types.boolean(*[_INPUT] * inputs, *[_PARAMS] * tables, *outputs)]
 
 
 def entry_point(kernel: Any) -> Any:

@@ -71,13 +71,14 @@ def foot_velocity(vx: float, vy: float, wz: float, x: float, y: float) -> tuple[
 
 @njit(**JIT)
 def stance_times(feet_body: NDArray[np.float64], command: NDArray[np.float64], only: int,
-                 p: NDArray[np.float64], lift: float, step: float, tol: float,
-                 foothold_margin: float, out: NDArray[np.float64]) -> None:
+                 p: NDArray[np.float64], q: NDArray[np.float64], lift: float, step: float,
+                 tol: float, foothold_margin: float, out: NDArray[np.float64]) -> None:
     """Seconds each body-frame stance foot can stay under ``command`` (inf if not moving).
 
     The boundary distance along the foot's motion at ground height and at
     ``lift`` above, the nearer less ``foothold_margin`` (at least 0), over
-    its speed. With ``only >= 0`` the other legs do not move (inf).
+    its speed. With ``only >= 0`` the other legs do not move (inf). ``q`` is
+    the robot's boundary table (``Robot._boundary_params``).
     """
     vx, vy, wz = command[0], command[1], command[2]
     events = np.empty(MAX_EVENTS)
@@ -85,8 +86,8 @@ def stance_times(feet_body: NDArray[np.float64], command: NDArray[np.float64], o
         x, y, z = feet_body[leg, 0], feet_body[leg, 1], feet_body[leg, 2]
         mx, my = foot_velocity(vx, vy, wz, x, y) if only < 0 or leg == only else (0.0, 0.0)
         speed = np.hypot(mx, my)
-        ground = room_along(x, y, z, mx, my, p, leg, step, tol, events)
-        high = room_along(x, y, z + lift, mx, my, p, leg, step, tol, events)
+        ground = room_along(x, y, z, mx, my, p, q, leg, step, tol, events)
+        high = room_along(x, y, z + lift, mx, my, p, q, leg, step, tol, events)
         # np.fmin: a NaN side gives way to the other
         room = high if math.isnan(ground) or ground > high else ground
         room -= foothold_margin
@@ -101,10 +102,11 @@ def _nan_min(a: float, b: float) -> float:
 
 
 @njit(**JIT)
-def chord_halves(p: NDArray[np.float64], leg: int, neutral: NDArray[np.float64],
-                 along: NDArray[np.float64], offsets: NDArray[np.float64], span: float,
-                 lift: float, step: float, tol: float, foothold_margin: float,
-                 bases: NDArray[np.float64], half: NDArray[np.float64]) -> None:
+def chord_halves(p: NDArray[np.float64], q: NDArray[np.float64], leg: int,
+                 neutral: NDArray[np.float64], along: NDArray[np.float64],
+                 offsets: NDArray[np.float64], span: float, lift: float, step: float,
+                 tol: float, foothold_margin: float, bases: NDArray[np.float64],
+                 half: NDArray[np.float64]) -> None:
     """Half-stance each chord of a foothold band allows, for :meth:`Footholds.choose`.
 
     Chord ``i`` runs along the unit ``along`` through ``bases[i]``, the
@@ -124,7 +126,7 @@ def chord_halves(p: NDArray[np.float64], leg: int, neutral: NDArray[np.float64],
         room = math.inf
         for height, sign in ((0.0, 1.0), (0.0, -1.0), (lift, 1.0), (lift, -1.0)):
             room = _nan_min(room, room_along(
-                bx, by, neutral[2] + height, sign * ax, sign * ay, p, leg, step, tol, events))
+                bx, by, neutral[2] + height, sign * ax, sign * ay, p, q, leg, step, tol, events))
         half[i] = room - foothold_margin
 
 
@@ -265,9 +267,10 @@ class Footholds:
         With ``leg`` given, only that leg's entry is computed (the others are inf).
         """
         out = np.empty(walk.feet.shape[0])
+        p = self.params
         stance_times(walk.feet_body(), command, -1 if leg is None else leg, walk.leg_params,
-                     self.params.lift_height, self.params.lookahead_step,
-                     self.params.lookahead_tolerance, self.params.foothold_margin, out)
+                     self.robot._boundary_params, p.lift_height, p.lookahead_step,
+                     p.lookahead_tolerance, p.foothold_margin, out)
         return out
 
     def swing_time(self, walk: Walk, leg: int, target: np.ndarray, lift: float) -> float:
@@ -327,9 +330,9 @@ class Footholds:
         along = np.array([mx / speed, my / speed])
         k = self._offsets.size
         bases, half = self._bases, self._half
-        chord_halves(walk.leg_params, leg, neutral, along, self._offsets, p.chord_span,
-                     p.lift_height, p.lookahead_step, p.lookahead_tolerance,
-                     p.foothold_margin, bases, half)
+        chord_halves(walk.leg_params, self.robot._boundary_params, leg, neutral, along,
+                     self._offsets, p.chord_span, p.lift_height, p.lookahead_step,
+                     p.lookahead_tolerance, p.foothold_margin, bases, half)
         half = rule(half, self._offsets)
         if not (half > 0).any():
             return neutral
