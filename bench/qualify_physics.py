@@ -2,9 +2,10 @@
 
 Every :data:`pentapod_kin.physics.qualification.CASES` case (12 headings 30 deg
 apart for 1 m at 0.1 m/s, turning 90 deg both ways, the 10% incline, 20 mm
-blocks closed loop with the kinematic terrain test's maneuver and its time
-against flat ground, each single disabled leg crawling, the watchdog stop),
-closed loop on the default robot, for DS3218, MG996R and SG90-class servos.
+blocks closed loop with the kinematic terrain test's maneuver, its time
+against flat ground and the checks the same maneuver fails on flat ground,
+each single disabled leg crawling, the watchdog stop), closed loop on the
+default robot, for DS3218, MG996R and SG90-class servos.
 Prints one Markdown table row per case (a few minutes a servo)::
 
     python bench/qualify_physics.py [SERVO ...] [--servo-speed RAD_S]
@@ -59,8 +60,11 @@ def main(servos, servo_speed=None):
             if name == "blocks-20mm":
                 flat = run_case(CASES[name].__class__(name, CASES[name].segments,
                                                       CASES[name].seconds), servo, robot=robot)
+                # which of the blocks' failures the maneuver has without the blocks
+                checks = ", ".join(flat.failures()) or "pass"
                 print(f"|  blocks time against flat ground: {progress(flat) / progress(run):.2f}"
-                      " (the rule: at most 1.25) |", flush=True)
+                      f" (the rule: at most 1.25); the maneuver on flat ground: {checks} |",
+                      flush=True)
 
 
 if __name__ == "__main__":
