@@ -240,8 +240,8 @@ def test_blocks_up_to_20mm_qualify_for_the_first_seconds_but_for_the_largest_sli
     assert not s["fell"] and s["slip_median_mm"] <= 3
 
 
-@pytest.mark.xfail(reason="the full blocks maneuver closed loop: slip over 10 mm and a shin "
-                          "brushing a block; the planner's height drifts from the body's "
+@pytest.mark.xfail(reason="the full blocks maneuver closed loop: slip over 10 mm (it slips on "
+                          "flat ground too at its speed) and a standing leg's shin on a block "
                           "(docs/physics.md)", strict=True)
 def test_the_full_blocks_maneuver_qualifies(physics):
     from pentapod_kin.physics.qualification import run_case
