@@ -1,9 +1,11 @@
 """The packed parameter layout every kernel reads: ``Robot._params``.
 
 One row per leg, the constants every kernel needs, so a kernel call passes
-one array instead of a dozen. The layout lives here, beside the kernels,
-because Numba's on-disk cache watches only a kernel's own file and the files
-it imports from ``_core``: a column moved here is seen by every kernel.
+one array instead of a dozen. The layout lives here, beside the kernels.
+Numba's on-disk cache watches only a kernel's own file, and a kernel holds
+these indices as constants: after moving a column, clear every
+``__pycache__/*.nb[ic]`` (a kernel in an unchanged file would still read the
+old layout).
 """
 
 import numpy as np
