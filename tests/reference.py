@@ -341,15 +341,16 @@ def rotation(body):
     ], -2)
 
 
-def first_lift_pose(robot, pose, feet, stance, leg, offsets, need, lift):
-    """First body offset from which ``leg`` lifts with ``need`` of margin and every
-    stance foot is in reach where it stands and ``lift`` above; -1 if none."""
+def first_lift_pose(robot, pose, feet, stance, leg, offsets, need, lift, com=(0.0, 0.0)):
+    """First body offset from which ``leg`` lifts with ``need`` of margin (about the
+    centre of mass, ``com`` from the body origin in the world) and every stance foot
+    is in reach where it stands and ``lift`` above; -1 if none."""
     r = rotation(np.asarray(pose, float))
     others = np.asarray(stance, bool).copy()
     others[leg] = False
     for k, (dx, dy) in enumerate(offsets):
         centre = np.array([pose[0] + dx, pose[1] + dy, pose[2]])
-        if support_margin(feet[others, :2], centre[:2]) < need:
+        if support_margin(feet[others, :2], centre[:2] + com) < need:
             continue
         reachable = True
         for dz in (0.0, lift):

@@ -34,12 +34,14 @@ ROBOT = pk.Robot()
 
 
 def check_trajectory(robot, traj, dt=DT, min_margin=MIN_MARGIN, ground=None,
-                     ground_tol=GROUND_M):
+                     ground_tol=GROUND_M, com_body=(0.0, 0.0, 0.0)):
     """Every invariant of a walk, on every row (reused by the terrain tests).
 
     ``ground(x, y)`` is the ground height (flat z = 0 by default); stance feet
     are within ``ground_tol`` of it (touchdowns measured by foot sensors stop
     within a tick's travel), and no foot is below it by more than ``GROUND_M``.
+    The margin is taken about ``com_body`` (body frame; the crawl's is off the
+    body origin).
     """
     rows = traj.t.shape[0]
     n = robot.n_legs
@@ -76,7 +78,8 @@ def check_trajectory(robot, traj, dt=DT, min_margin=MIN_MARGIN, ground=None,
     # the margin is the signed distance to the stance hull, and it holds
     assert traj.margin.min() >= min_margin - 1e-12
     for i in np.linspace(0, rows - 1, 7).astype(int):
-        ref = reference_margin(traj.feet[i, traj.contact[i], :2], traj.body[i, :2])
+        com = traj.body[i, :3] + rotation(traj.body[i]) @ np.asarray(com_body)
+        ref = reference_margin(traj.feet[i, traj.contact[i], :2], com[:2])
         assert traj.margin[i] == pytest.approx(ref, abs=1e-12)
 
 

@@ -17,6 +17,7 @@ from pentapod_kin.gait import (
     sit_down,
     stand_up,
 )
+from pentapod_kin.gait.centre_of_mass import MassPoints
 from pentapod_kin.gait.crawl import first_lift_pose, offset_grid
 from pentapod_kin.gait.stability import nearest_inside
 
@@ -277,6 +278,12 @@ def walked_and_turned(traj):
             math.degrees(traj.body[-1, 5] - traj.body[CRAWL_WALK_TICKS, 5]))
 
 
+def tucked_com(robot, disabled):
+    """The crawl's centre of mass, body frame: the mass model's standing on flat ground."""
+    standing = Planner(robot, DT, disabled_legs=disabled).state.angles
+    return MassPoints(robot).com_body(robot, standing)
+
+
 def check_disabled_leg(robot, traj, leg, ground=None):
     """The disabled leg is tucked clear of the ground, still, never down."""
     assert not traj.contact[:, leg].any()
@@ -292,7 +299,7 @@ def test_a_disabled_leg_is_tucked_up_and_the_others_crawl_and_turn(leg):
     robot = ROBOT.for_disabled_legs((leg,))
     # no option but the disabled leg: the planner takes the crawl preset (5 mm margin)
     traj = simulate(robot, crawl_commands(), dt=DT, disabled_legs=(leg,))
-    check_trajectory(robot, traj, DT, DISABLED_MARGIN)
+    check_trajectory(robot, traj, DT, DISABLED_MARGIN, com_body=tucked_com(robot, (leg,)))
     check_disabled_leg(robot, traj, leg)
     legs = along_segments(pk.leg_points(robot, traj.angles))
     clearance = min(
@@ -321,7 +328,8 @@ def test_a_crawl_walks_and_turns_on_inclines_and_blocks(leg, ground):
     robot = ROBOT.for_disabled_legs((leg,))
     traj = simulate(robot, crawl_commands(), dt=DT, disabled_legs=(leg,),
                     min_margin=DISABLED_MARGIN, terrain=ground)
-    check_trajectory(robot, traj, DT, DISABLED_MARGIN, ground=ground)
+    check_trajectory(robot, traj, DT, DISABLED_MARGIN, ground=ground,
+                     com_body=tucked_com(robot, (leg,)))
     check_disabled_leg(robot, traj, leg, ground)
     walked, turned = walked_and_turned(traj)
     print(f"leg {leg} disabled: {walked:.3f} m in 8 s, {turned:.1f} deg in 4 s")
@@ -336,7 +344,7 @@ def test_a_crawl_walks_every_way_from_a_stand(leg, heading):
     commands = np.tile((0.1 * math.cos(heading), 0.1 * math.sin(heading), 0.0),
                        (CRAWL_WALK_TICKS, 1))
     traj = simulate(robot, commands, dt=DT, disabled_legs=(leg,), min_margin=DISABLED_MARGIN)
-    check_trajectory(robot, traj, DT, DISABLED_MARGIN)
+    check_trajectory(robot, traj, DT, DISABLED_MARGIN, com_body=tucked_com(robot, (leg,)))
     check_disabled_leg(robot, traj, leg)
     walked = traj.body[-1, :2]
     # sideways drift off the commanded heading (not asserted: noted in docs/guide.md)
@@ -357,7 +365,7 @@ def test_any_crawl_command_keeps_every_invariant(leg, pieces):
     received = np.concatenate([np.full(p[3], p[4]) for p in pieces])
     traj = simulate(robot, commands, dt=DT, disabled_legs=(leg,), min_margin=DISABLED_MARGIN,
                     received=received)
-    check_trajectory(robot, traj, DT, DISABLED_MARGIN)
+    check_trajectory(robot, traj, DT, DISABLED_MARGIN, com_body=tucked_com(robot, (leg,)))
     check_disabled_leg(robot, traj, leg)
 
 
@@ -393,6 +401,8 @@ def test_the_sway_target_is_the_nearest_point_far_enough_inside(values, margin):
 def test_the_escape_search_matches_the_reference():
     robot = ROBOT.for_disabled_legs((2,))
     planner = Planner(robot, DT, disabled_legs=(2,), min_margin=DISABLED_MARGIN)
+    # the crawl's centre of mass (body frame): standing, the leg tucked
+    com_body = MassPoints(robot).com_body(robot, planner.state.angles)
     offsets = offset_grid(0.06, 0.004)[::7]
     found = 0
     for tick in range(240):
@@ -400,9 +410,10 @@ def test_the_escape_search_matches_the_reference():
         if tick % 20:
             continue
         state = planner.state
+        com = (reference.rotation(state.body) @ com_body)[:2]
         for leg in (0, 1, 3, 4):
             args = (state.body, state.feet, state.contact, leg, offsets, 0.011,
-                    planner.lift_height)
+                    planner.lift_height, com)
             got = first_lift_pose(robot._params, *args)
             assert got == reference.first_lift_pose(robot, *args)
             found += got >= 0
@@ -422,7 +433,7 @@ def test_other_robots_crawl_on_the_legs_left(n_legs, disabled):
     robot = pk.Robot(n_legs=n_legs).for_disabled_legs(disabled)
     traj = simulate(robot, crawl_commands(), dt=DT, disabled_legs=disabled,
                     min_margin=DISABLED_MARGIN)
-    check_trajectory(robot, traj, DT, DISABLED_MARGIN)
+    check_trajectory(robot, traj, DT, DISABLED_MARGIN, com_body=tucked_com(robot, disabled))
     for leg in disabled:
         check_disabled_leg(robot, traj, leg)
     walked, turned = walked_and_turned(traj)
@@ -436,7 +447,7 @@ def test_the_crawl_on_default_coxa_limits_keeps_every_limit(leg):
     # Robot.for_disabled_legs), but what it does keeps every limit and the margin
     traj = simulate(ROBOT, crawl_commands(), dt=DT, disabled_legs=(leg,),
                     min_margin=DISABLED_MARGIN)
-    check_trajectory(ROBOT, traj, DT, DISABLED_MARGIN)
+    check_trajectory(ROBOT, traj, DT, DISABLED_MARGIN, com_body=tucked_com(ROBOT, (leg,)))
     check_disabled_leg(ROBOT, traj, leg)
     walked, turned = walked_and_turned(traj)
     print(f"leg {leg} disabled, default coxa limits: {walked:.3f} m in 8 s, "

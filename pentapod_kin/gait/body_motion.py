@@ -97,12 +97,19 @@ def _swing_way(p: _F, leg: int, swing_body: _F, target_body: _F) -> bool:
 
 
 @njit(**JIT)
-def com(p: _F, pose: _F, r: _Rows, tx: float, ty: float, tz: float) -> tuple[float, float]:
-    """World ``x, y`` of the centre of mass: the body origin, posed by ``t`` if ``p`` is posed."""
+def com(p: _F, pose: _F, r: _Rows, offset: _F, step: _F, com_body: _F) -> tuple[float, float]:
+    """World ``x, y`` of the centre of mass: ``com_body`` from the body origin.
+
+    The body is ``pose``, posed by ``offset + step`` if ``p`` is posed.
+    """
+    tx, ty, tz = com_body[0], com_body[1], com_body[2]
     if p.shape[1] > N_PARAMS:
-        return (pose[0] + r[0] * tx + r[1] * ty + r[2] * tz,
-                pose[1] + r[3] * tx + r[4] * ty + r[5] * tz)
-    return pose[0], pose[1]
+        o = rotation_rows(offset[3] + step[3], offset[4] + step[4], offset[5] + step[5])
+        tx, ty, tz = (offset[0] + step[0] + o[0] * tx + o[1] * ty + o[2] * tz,
+                      offset[1] + step[1] + o[3] * tx + o[4] * ty + o[5] * tz,
+                      offset[2] + step[2] + o[6] * tx + o[7] * ty + o[8] * tz)
+    return (pose[0] + r[0] * tx + r[1] * ty + r[2] * tz,
+            pose[1] + r[3] * tx + r[4] * ty + r[5] * tz)
 
 
 @njit(**JIT)
@@ -110,7 +117,7 @@ def feasible(p: _F, pose: _F, twist: _F, settle: _F, offset: _F, step: _F, scale
              dt: float, feet: _F, stance: _B, prev: _F, max_step: float, floor: float,
              lift: float, target_body: _F, swing_body: _F, due: _B, due_floor: _F,
              landed: _F, margins: _F, kept: _B, held: _B, held_world: _F, active: _B,
-             new_pose: _F, angles: _F) -> bool:
+             com_body: _F, new_pose: _F, angles: _F) -> bool:
     """Whether ``scale`` of the twist (and the settle and step) keeps every limit.
 
     Writes the pose, and with posed parameters ``p`` the offset ``offset + step``
@@ -124,7 +131,7 @@ def feasible(p: _F, pose: _F, twist: _F, settle: _F, offset: _F, step: _F, scale
     posed = p.shape[1] > N_PARAMS
     if posed:
         set_offset(p, offset, step)
-    cx, cy = com(p, new_pose, r, offset[0] + step[0], offset[1] + step[1], offset[2] + step[2])
+    cx, cy = com(p, new_pose, r, offset, step, com_body)
     for leg in range(feet.shape[0]):
         if not stance[leg]:
             # a swing foot is carried by the body: its joints do not move
@@ -165,8 +172,8 @@ def feasible(p: _F, pose: _F, twist: _F, settle: _F, offset: _F, step: _F, scale
 def body_kernel(p: _F, pose: _F, twist: _F, settle: _F, offset: _F, step: _F, dt: float,
                 feet: _F, stance: _B, prev: _F, max_step: float, min_margin: float,
                 lift_margin: float, lift: float, target_body: _F, swing_body: _F, due: _B,
-                held: _B, held_world: _F, active: _B, bisections: int, new_pose: _F,
-                angles: _F) -> float:
+                held: _B, held_world: _F, active: _B, com_body: _F, bisections: int,
+                new_pose: _F, angles: _F) -> float:
     """Largest scale in [0, 1] of ``twist`` this tick that keeps every limit.
 
     ``settle`` is the change of body height, roll and pitch asked this tick
@@ -174,7 +181,7 @@ def body_kernel(p: _F, pose: _F, twist: _F, settle: _F, offset: _F, step: _F, dt
     offset ``offset`` (posed parameters ``p`` only; zeros otherwise): first
     scaled down together, alone (bisection, written back), until standing
     with them keeps every limit, then kept while the twist is scaled. The
-    centre of mass is the posed body's origin.
+    centre of mass is ``com_body`` (body frame) from the posed body's origin.
 
     Limits: every stance foot reachable inside the joint limits, within
     ``max_step`` of its previous angles and reachable at ``lift`` above
@@ -208,7 +215,7 @@ def body_kernel(p: _F, pose: _F, twist: _F, settle: _F, offset: _F, step: _F, dt
                                  held_world[leg, 2])
             # a held point already out of reach is let go (the foot follows the body)
             held[leg] = solve_foot(bx, by, bz, p, leg)[3]
-    cx, cy = com(p, pose, r, offset[0], offset[1], offset[2])
+    cx, cy = com(p, pose, r, offset, np.zeros(6), com_body)
     floor = min(min_margin, margin(feet, stance, cx, cy))
     due_floor = np.empty(n)
     landed_feet(pose, feet, stance, target_body, landed)
@@ -219,7 +226,7 @@ def body_kernel(p: _F, pose: _F, twist: _F, settle: _F, offset: _F, step: _F, dt
     def fits(scale: float, floor: float) -> bool:
         return feasible(p, pose, twist, settle, offset, step, scale, dt, feet, stance, prev,
                         max_step, floor, lift, target_body, swing_body, due, due_floor, landed,
-                        margins, kept, held, held_world, active, new_pose, angles)
+                        margins, kept, held, held_world, active, com_body, new_pose, angles)
 
     if (settle[0] != 0.0 or settle[1] != 0.0 or settle[2] != 0.0
             or np.any(step != 0.0)):

@@ -20,6 +20,7 @@ from .._core._boundary import solve_foot
 from .._core._config import JIT
 from .._core._frames import rotation_rows, to_body
 from ..robot import Robot
+from .centre_of_mass import MassPoints
 from .footholds import STILL, Footholds, liftable
 from .params import ResolvedGaitParams
 from .stability import landed_feet, margin, nearest_inside
@@ -73,10 +74,11 @@ def offset_grid(reach: float, step: float) -> np.ndarray:
 @njit(**JIT)
 def first_lift_pose(p: NDArray[np.float64], pose: NDArray[np.float64], feet: NDArray[np.float64],
                     stance: NDArray[np.bool_], leg: int, offsets: NDArray[np.float64],
-                    need: float, lift: float) -> int:
+                    need: float, lift: float, com: NDArray[np.float64]) -> int:
     """Index of the first body offset from which ``leg`` can lift; -1 if none.
 
-    There, the stance feet but ``leg`` keep ``need`` of margin, and every
+    There, the stance feet but ``leg`` keep ``need`` of margin about the
+    centre of mass (``com``, world ``x, y`` from the body origin), and every
     stance foot is reachable where it stands and ``lift`` above it.
     """
     test = pose.copy()
@@ -86,7 +88,7 @@ def first_lift_pose(p: NDArray[np.float64], pose: NDArray[np.float64], feet: NDA
     for k in range(offsets.shape[0]):
         test[0] = pose[0] + offsets[k, 0]
         test[1] = pose[1] + offsets[k, 1]
-        if margin(feet, others, test[0], test[1]) < need:
+        if margin(feet, others, test[0] + com[0], test[1] + com[1]) < need:
             continue
         reachable = True
         for i in range(feet.shape[0]):
@@ -123,6 +125,7 @@ class Crawl(Stepping):
         self._command = np.full(3, math.nan)
         self._goal: tuple[int, np.ndarray] | None = None
         self._helped: int | None = None
+        self._mass = MassPoints(robot)
 
     @property
     def _need(self) -> float:
@@ -135,9 +138,22 @@ class Crawl(Stepping):
         return np.where(offsets == 0.0, np.minimum(half, self.params.crawl_half_stride), -1.0)
 
     def prepare(self, walk: Walk) -> None:
-        """Spread the working legs' neutral feet and check that a stable crawl exists."""
+        """Spread the working legs' neutral feet and check that a stable crawl exists.
+
+        Then take the centre of mass (``walk.com_body``) standing on them, the
+        disabled legs tucked: a tucked leg moves it off the body origin by
+        about twice the crawl's margin (11 mm towards the leg on the default
+        robot), so every margin and sway of the crawl is taken about it. It is
+        taken with the working feet at their neutral points: a swinging leg
+        moves it too (by 4-7 mm), but a centre of mass that moved with the
+        swing could leave the margin a lift was allowed on.
+        """
         self._spread_evenly(walk)
         self._check_gait_exists(walk)
+        feet = self.tucked_feet(walk.neutral, walk.neutral)
+        angles = np.array([solve_one(*feet[leg], self.robot._params, leg)[:3]
+                           for leg in range(feet.shape[0])])
+        walk.com_body = self._mass.com_body(self.robot, angles)
 
     def tucked_feet(self, neutral: np.ndarray, feet_body: np.ndarray) -> np.ndarray:
         """``feet_body`` with each disabled leg pulled in towards its hip and up, in reach."""
@@ -284,7 +300,8 @@ class Crawl(Stepping):
                               if o != leg and walk.active[o]]
         for other in candidates:
             k = first_lift_pose(self.robot._params, walk.pose, walk.feet, walk.contact, other,
-                                self.escape_offsets, self._need, self.params.lift_height)
+                                self.escape_offsets, self._need, self.params.lift_height,
+                                np.array(walk.com()) - walk.pose[:2])
             if k >= 0:
                 self._goal = (other, walk.pose[:2] + self.escape_offsets[k])
                 if other != leg and self._helped == leg:
@@ -296,12 +313,12 @@ class Crawl(Stepping):
     def twist(self, walk: Walk, command: np.ndarray) -> np.ndarray:
         """Return this tick's twist crawling: the command plus a sway.
 
-        The sway pulls the body (at ``sway_gain``) towards the nearest point
-        where the next leg to lift would leave ``sway_margin`` more than the
-        lift needs, over the feet down once the swing lands; "nearest" to the
-        body's place over its feet (where they would all sit at their neutral
-        points) across the walk, and to where the body is along it, so that
-        the sway neither drifts sideways nor holds the walk back. With an
+        The sway pulls the centre of mass (at ``sway_gain``) towards the
+        nearest point where the next leg to lift would leave ``sway_margin``
+        more than the lift needs, over the feet down once the swing lands;
+        "nearest" to its place over the feet (where it would be with them all
+        at their neutral points) across the walk, and to where it is along
+        it, so that the sway neither drifts sideways nor holds the walk back. With an
         escape goal set (:meth:`plan_lifts`) the body moves straight there
         instead, at ``sway_speed``.
         """
@@ -321,15 +338,18 @@ class Crawl(Stepping):
         active = walk.active
         move = np.array([c * command[0] - s * command[1], s * command[0] + c * command[1]])
         rotation = np.array([[c, -s], [s, c]])
+        com = np.array(walk.com())
+        # the centre of mass' place over the feet, as the body's is
         place = (landed[active, :2] - walk.neutral[active, :2] @ rotation.T).mean(axis=0)
+        place += com - pose[:2]
         speed = math.hypot(*move)
         if speed > STILL:
             along = move / speed
-            place += ((pose[:2] - place) @ along) * along
+            place += ((com - place) @ along) * along
         others = active.copy()
         others[self.sequence[self.turn]] = False
         tx, ty, _ = nearest_inside(landed[others, :2], place[0], place[1], self._need)
-        velocity = move + self.params.sway_gain * (np.array([tx, ty]) - pose[:2])
+        velocity = move + self.params.sway_gain * (np.array([tx, ty]) - com)
         cap = max(speed, self.params.sway_speed)
         velocity *= min(1.0, cap / max(math.hypot(*velocity), STILL))
         wx, wy = velocity

@@ -54,8 +54,10 @@ RELATIVE: Mapping[str, float] = MappingProxyType({
     "pose_speed": 0.2,            # 0.05 m/s
 })
 
-#: The crawl preset's fractions: half the stability margin, 5 mm on the default robot.
-CRAWL_FRACTIONS: Mapping[str, float] = MappingProxyType({**RELATIVE, "min_margin": 0.02})
+#: The crawl preset's fractions: half the stability margin, 5 mm on the default
+#: robot; a 20 mm lift and a 0.15 m/s sway, so that a step takes less time.
+CRAWL_FRACTIONS: Mapping[str, float] = MappingProxyType(
+    {**RELATIVE, "min_margin": 0.02, "lift_height": 0.08, "sway_speed": 0.6})
 
 
 @dataclass(frozen=True)

@@ -254,7 +254,7 @@ command_timeout, touchdown_speed : optional
         w.swing_body = feet_body.copy()
         w.swing_lift[:] = self._params.lift_height
         w.target_world = w.feet.copy()
-        w.margin = float(margin(w.feet, w.contact, w.pose[0], w.pose[1]))
+        w.margin = float(margin(w.feet, w.contact, *w.com()))
 
     # ---------------------------------------------------------------- read-only options
 
@@ -445,7 +445,7 @@ command_timeout, touchdown_speed : optional
             w.leg_params, w.pose, twist, w.settle, posing.offset, posing.step, self._dt,
             w.feet, w.contact, w.angles, self._max_step, p.min_margin,
             p.min_margin + p.lift_margin_buffer, p.lift_height, w.target_body, w.swing_body,
-            self._stepping.due, held_feet, held_world, w.active, p.bisections,
+            self._stepping.due, held_feet, held_world, w.active, w.com_body, p.bisections,
             self._next_pose, self._next_angles,
         )
         w.pose, self._next_pose = self._next_pose, w.pose

@@ -14,9 +14,10 @@ from numba import njit
 from numpy.typing import NDArray
 
 from .._core._config import JIT
-from ..frames import pose_rotation, pose_to_body
+from .._core._frames import rotation_rows
+from ..frames import pose_to_body
 
-__all__ = ["Walk", "all_down"]
+__all__ = ["BODY_ORIGIN", "Walk", "all_down", "com_world"]
 
 
 @njit(**JIT)
@@ -26,6 +27,27 @@ def all_down(contact: NDArray[np.bool_], active: NDArray[np.bool_]) -> bool:
         if active[leg] and not contact[leg]:
             return False
     return True
+
+
+#: The centre of mass of a walk, in the body frame: the body origin.
+BODY_ORIGIN = np.zeros(3)
+
+
+@njit(**JIT)
+def com_world(pose: NDArray[np.float64], offset: NDArray[np.float64],
+              com_body: NDArray[np.float64]) -> tuple[float, float]:
+    """World ``x, y`` of ``com_body`` (body frame) on the body ``pose`` posed by ``offset``.
+
+    One call, not the few small NumPy products it is: the crawl asks for it
+    several times a tick.
+    """
+    o = rotation_rows(offset[3], offset[4], offset[5])
+    bx = offset[0] + o[0] * com_body[0] + o[1] * com_body[1] + o[2] * com_body[2]
+    by = offset[1] + o[3] * com_body[0] + o[4] * com_body[1] + o[5] * com_body[2]
+    bz = offset[2] + o[6] * com_body[0] + o[7] * com_body[1] + o[8] * com_body[2]
+    r = rotation_rows(pose[3], pose[4], pose[5])
+    return (pose[0] + r[0] * bx + r[1] * by + r[2] * bz,
+            pose[1] + r[3] * bx + r[4] * by + r[5] * bz)
 
 
 class Walk:
@@ -63,8 +85,12 @@ class Walk:
     offset : ndarray, shape (6,)
         Pose offset of the body over ``pose`` (zeros unless posed).
     posed : bool
-        Whether the body has been posed (the centre of mass is then the
-        posed body's origin).
+        Whether the body has been posed (the centre of mass is then taken
+        from the posed body's origin).
+    com_body : ndarray, shape (3,)
+        The centre of mass in the body frame: :data:`BODY_ORIGIN`, or another
+        array the crawl puts in its place (from its legs,
+        :mod:`~pentapod_kin.gait.centre_of_mass`); never written in place.
     """
 
     def __init__(self, pose: np.ndarray, feet: np.ndarray, neutral: np.ndarray,
@@ -90,17 +116,17 @@ class Walk:
         self.leg_params = leg_params
         self.offset = np.zeros(6)
         self.posed = False
+        self.com_body = BODY_ORIGIN
 
     def feet_body(self) -> np.ndarray:
         """Feet in the body frame."""
         return pose_to_body(self.pose, self.feet)
 
     def com(self) -> tuple[float, float]:
-        """World ``x, y`` of the centre of mass: the (posed) body origin."""
-        if not self.posed:
+        """World ``x, y`` of the centre of mass: ``com_body`` from the (posed) body origin."""
+        if not self.posed and self.com_body is BODY_ORIGIN:  # the walk's, at no cost
             return self.pose[0], self.pose[1]
-        x, y, _ = self.pose[:3] + pose_rotation(self.pose) @ self.offset[:3]
-        return x, y
+        return com_world(self.pose, self.offset, self.com_body)
 
     def all_down(self) -> bool:
         """Whether every working foot is on the ground."""
