@@ -306,3 +306,37 @@ def test_max_acceleration_spreads_a_start_and_is_off_by_default():
     unset = simulate(ROBOT, command, params=GaitParams(max_acceleration=None))
     np.testing.assert_array_equal(unset.body, free.body)
 
+def test_a_measured_tilt_places_the_feet_that_touch_down():
+    """Level as planned, the tilt changes nothing; tilted, each landing foot is eased to
+    the height the measured attitude puts it at (``gait.tilt``)."""
+    plain, level, tilted = (Planner(ROBOT, DT) for _ in range(3))
+    roll = 0.05
+    landed, stance = None, True
+    for tick in range(150):
+        a = plain.step((0.1, 0.0, 0.0))
+        b = level.step((0.1, 0.0, 0.0), tilt=(0.0, 0.0))
+        before = tilted.state
+        c = tilted.step((0.1, 0.0, 0.0), tilt=(roll, 0.0))
+        assert (a.feet == b.feet).all() and (a.angles == b.angles).all()
+        down = np.flatnonzero(c.contact & ~before.contact)
+        if landed is None and down.size:
+            leg = int(down[0])
+            # the foot's place from the planned (level) body, seen from the tilted one
+            arm = frames.pose_to_body(c.body, c.feet[leg])
+            tilted_body = c.body.copy()
+            tilted_body[3] = roll
+            want = frames.pose_to_world(tilted_body, arm)[2]
+            landed, start, z = leg, tick, c.feet[leg, 2]
+        elif landed is not None and stance:
+            stance = bool(c.contact[landed])  # until it lifts again
+            if stance:
+                step = tilted.params.settle_speed * DT
+                assert abs(c.feet[landed, 2] - z) <= step + 1e-12  # eased, no jump
+                z = c.feet[landed, 2]
+                ticks = tick - start
+    assert landed is not None and ticks > 10
+    assert z == pytest.approx(want, abs=1e-9) and abs(want) > 1e-3
+    for bad, message in (((0.1,), "2 finite numbers"), ((2.0, 0.0), "below pi/2"),
+                         ("ab", "real numbers")):
+        with pytest.raises(ValueError, match=f"tilt must .*{message}"):
+            plain.step((0.1, 0.0, 0.0), tilt=bad)

@@ -260,6 +260,20 @@ def test_the_crawl_qualifies(physics):
     assert failures == []
 
 
+def test_closed_loop_gives_the_tilt_to_crawls_only(physics):
+    from pentapod_kin.gait import crawl_robot
+    from pentapod_kin.physics.qualification import physical_params
+
+    commands = np.tile([0.1, 0.0, 0.0], (100, 1))
+    for legs, robot in (((), pk.Robot()), ((0,), crawl_robot(pk.Robot(), (0,)))):
+        runs = [physics.closed_loop(robot, commands, tilt=tilt, disabled_legs=legs,
+                                    params=physical_params(legs)).commanded
+                for tilt in (None, bool(legs), not legs)]
+        assert (runs[0] == runs[1]).all() and not (runs[0] == runs[2]).all()
+    with pytest.raises(TypeError, match="tilt must be a bool or None, got 'yes'"):
+        physics.closed_loop(pk.Robot(), commands, tilt="yes")
+
+
 def test_a_too_weak_servo_fails_the_checks(physics):
     from pentapod_kin.physics.qualification import run_case
 

@@ -51,6 +51,7 @@ from .swing import (
     solve_one,
     swing_kernel,
 )
+from .tilt import as_tilt, ease_heights, place_by_tilt
 from .walk import Walk
 
 __all__ = ["Planner"]
@@ -301,7 +302,7 @@ command_timeout, touchdown_speed : optional
     # ---------------------------------------------------------------- streaming
 
     def step(self, command: ArrayLike | None, contacts: ArrayLike | None = None,
-             pose: ArrayLike | None = None) -> GaitState:
+             pose: ArrayLike | None = None, tilt: ArrayLike | None = None) -> GaitState:
         """Advance one tick of ``dt`` under ``command``.
 
         Parameters
@@ -322,6 +323,12 @@ command_timeout, touchdown_speed : optional
             Body pose offset ``(dx, dy, dz, roll, pitch, yaw)`` over the
             gait's frame (:mod:`~pentapod_kin.gait.posing`); None keeps the
             last. :attr:`GaitState.pose_offset` reports the offset reached.
+        tilt : array-like, shape (2,), optional
+            Measured body ``(roll, pitch)``, radians (an IMU). A foot that
+            touches down is then placed at the height the measured attitude
+            puts it at, not the planned one, and eased there at
+            ``settle_speed`` (:mod:`~pentapod_kin.gait.tilt`): so a tilt the
+            body landed in is not planned on. Without it, at the planned one.
 
         Returns
         -------
@@ -334,12 +341,13 @@ command_timeout, touchdown_speed : optional
             If ``command`` is not None or three finite numbers, ``contacts``
             is not a bool ``(n_legs,)`` array, or ``pose`` is not an offset
             (:func:`~pentapod_kin.gait.posing.as_offset`) or is given to a
-            crawl; the state is unchanged.
+            crawl, or ``tilt`` is not two finite angles under pi/2; the state
+            is unchanged.
         """
         c = None if command is None else as_command(command)
         sensed = None if contacts is None else self._as_contacts(contacts)
         offset = None if pose is None else self._posing.check(pose)
-        self.advance(c, sensed, offset)
+        self.advance(c, sensed, offset, None if tilt is None else as_tilt(tilt))
         return self.state
 
     def reanchor(self, x: float, y: float, yaw: float) -> None:
@@ -357,8 +365,8 @@ command_timeout, touchdown_speed : optional
         planned, which on uneven ground is where footholds are looked up, and
         the world heading that body-frame commands are followed in. Height,
         roll and pitch stay the planner's: on the robot they follow the ground
-        under the feet (which contacts already measure), and an IMU's tilt is
-        for stopping on a fall rather than re-planning.
+        under the feet (which contacts already measure); an IMU's tilt places
+        the feet that touch down instead (:meth:`step`'s ``tilt``).
 
         Without calls to this method the planner is unchanged.
 
@@ -415,7 +423,7 @@ command_timeout, touchdown_speed : optional
     # ---------------------------------------------------------------- one tick
 
     def advance(self, command: np.ndarray | None, sensed: np.ndarray | None = None,
-                offset: np.ndarray | None = None) -> None:
+                offset: np.ndarray | None = None, tilt: np.ndarray | None = None) -> None:
         """One tick on checked input (``command`` (3,) float64 or None); see :meth:`step`."""
         w, p, rise, posing = self._walk, self._params, self._params.rise_fraction, self._posing
         command = self._watchdog(command)
@@ -423,6 +431,9 @@ command_timeout, touchdown_speed : optional
             posing.ask(offset)
             w.leg_params, w.posed = posing.leg_params, True
         posing.plan()
+        if tilt is not None:
+            down = w.contact.copy()
+            ease_heights(w, p.settle_speed * self._dt)
         if sensed is not None:
             sense_touchdown(w, sensed, rise)
         if command.tolist() != w.command.tolist():  # finite (3,): np.array_equal, faster
@@ -468,6 +479,8 @@ command_timeout, touchdown_speed : optional
         if sensed is not None:
             probe_down(w, sensed, self._was_contact, self._du_max,
                        p.touchdown_speed * self._dt)
+        if tilt is not None:
+            place_by_tilt(w, w.contact & ~down, posing.body(w.pose), tilt)
         w.margin = float(margin(w.feet, w.contact, *w.com()))
         self.t += self._dt
 

@@ -87,6 +87,9 @@ class Walk:
     posed : bool
         Whether the body has been posed (the centre of mass is then taken
         from the posed body's origin).
+    height_error : ndarray, shape (n,)
+        Height (world z) each stance foot is still to be moved to where the
+        measured tilt put it at touchdown (:mod:`~pentapod_kin.gait.tilt`).
     com_body : ndarray, shape (3,)
         The centre of mass in the body frame: :data:`BODY_ORIGIN`, or another
         array the crawl puts in its place (from its legs,
@@ -117,6 +120,7 @@ class Walk:
         self.offset = np.zeros(6)
         self.posed = False
         self.com_body = BODY_ORIGIN
+        self.height_error = np.zeros(n)
 
     def feet_body(self) -> np.ndarray:
         """Feet in the body frame."""

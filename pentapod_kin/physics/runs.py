@@ -13,7 +13,9 @@
   heading). Re-anchoring was chosen over an attitude correction because it
   keeps every body-relative quantity of the plan (joint angles, swings,
   margin) continuous: it can only move where the walk is planned, never make
-  a joint jump.
+  a joint jump. Crawling, it also gets the measured roll and pitch (an IMU),
+  by which it places the feet that touch down
+  (``Planner.step(tilt=...)``).
 """
 
 from __future__ import annotations
@@ -105,7 +107,8 @@ def _planned_step(before: np.ndarray, after: np.ndarray, path: np.ndarray) -> np
 def closed_loop(robot: Robot, commands: Any, dt: float = 0.01, *, servo: Any = None,
                 terrain: Terrain | None = None, friction: float = 0.9,
                 contact_time: float = CONTACT_TIME, received: Any = None,
-                contacts: bool = True, reanchor: bool = True, **options: Any) -> PhysicsRun:
+                contacts: bool = True, reanchor: bool = True, tilt: bool | None = None,
+                **options: Any) -> PhysicsRun:
     """Tick a :class:`~pentapod_kin.gait.Planner` against the simulator.
 
     Parameters
@@ -125,6 +128,12 @@ def closed_loop(robot: Robot, commands: Any, dt: float = 0.01, *, servo: Any = N
     reanchor : bool, default True
         Re-anchor the planner on the measured ``x, y, yaw`` each tick. With
         both False the planner plans as if open loop, tick by tick.
+    tilt : bool, optional
+        Give the planner the measured roll and pitch (an IMU), by which it
+        places the feet that touch down (``Planner.step(tilt=...)``). By
+        default when crawling (``disabled_legs`` given): the crawl, rocking
+        over three feet, would otherwise plan on the tilts it landed in; the
+        walk levels with it too, but goes slower (``docs/physics.md``).
     **options
         Keyword arguments of :class:`~pentapod_kin.gait.Planner`
         (``params``, ``disabled_legs``, the option fields).
@@ -140,7 +149,7 @@ def closed_loop(robot: Robot, commands: Any, dt: float = 0.01, *, servo: Any = N
     ------
     ValueError, TypeError
         For bad commands or options, as :func:`pentapod_kin.gait.simulate`
-        and :func:`open_loop`.
+        and :func:`open_loop`; TypeError for a ``tilt`` that is not a bool.
     """
     c = _as_commands(commands, max_ticks(robot.n_legs))
     fresh = np.ones(c.shape[0], dtype=np.bool_) if received is None else np.asarray(received)
@@ -148,6 +157,10 @@ def closed_loop(robot: Robot, commands: Any, dt: float = 0.01, *, servo: Any = N
         raise ValueError(f"received must be bool of shape ({c.shape[0]},), got {fresh.dtype} "
                          f"of shape {fresh.shape}")
     dt = positive(dt, "dt")
+    if tilt is None:
+        tilt = bool(options.get("disabled_legs"))
+    elif not isinstance(tilt, bool):
+        raise TypeError(f"tilt must be a bool or None, got {tilt!r:.60}")
     planner = Planner(robot, dt, terrain=terrain, **options)
     rec = Recorder(build_scene(robot, servo, terrain=terrain, friction=friction,
                                contact_time=contact_time), c.shape[0], dt)
@@ -166,7 +179,8 @@ def closed_loop(robot: Robot, commands: Any, dt: float = 0.01, *, servo: Any = N
             planner.reanchor(x, y, yaw)
         before = planner.state.body
         state = planner.step(c[k - 1] if fresh[k - 1] else None,
-                             contacts=rec.measured_contacts() if contacts else None)
+                             contacts=rec.measured_contacts() if contacts else None,
+                             tilt=rec.measured_pose()[3:5] if tilt else None)
         planned[k] = _planned_step(before, state.body, planned[k - 1])
         commanded[k], contact[k], margin[k] = state.angles, state.contact, state.margin
         rec.tick(state.angles)
