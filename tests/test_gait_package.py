@@ -275,7 +275,7 @@ def test_body_kernel_matches_reference(seed):
     scale = body_kernel(ROBOT._params.copy(), pose, twist, np.zeros(3), np.zeros(6),
                         np.zeros(6), DT, feet, contact, angles, max_step, 0.01, 0.013, 0.03,
                         target, target.copy(), none, none.copy(), feet.copy(),
-                        np.ones(n, dtype=bool), np.zeros(3), 12, new_pose, new_angles)
+                        np.ones(n, dtype=bool), np.zeros(3), 0.0, 12, new_pose, new_angles)
     want = reference.body_scale(ROBOT, pose, twist, DT, feet, contact, angles, max_step, 0.01,
                                 0.03, 12)
     assert scale == want
@@ -305,6 +305,7 @@ def test_max_acceleration_spreads_a_start_and_is_off_by_default():
     # the default is no limit: the planner as it always was
     unset = simulate(ROBOT, command, params=GaitParams(max_acceleration=None))
     np.testing.assert_array_equal(unset.body, free.body)
+
 
 def test_a_measured_tilt_places_the_feet_that_touch_down():
     """Level as planned, the tilt changes nothing; tilted, each landing foot is eased to

@@ -250,14 +250,33 @@ def test_the_full_blocks_maneuver_qualifies(physics):
     assert failures == []
 
 
-@pytest.mark.xfail(reason="the four-legged crawl tilts over 5 deg and slips: its 5 mm margin, "
-                          "taken about the body origin 11 mm from the real centre of mass, is too "
-                          "thin under dynamics (docs/physics.md)", strict=True)
-def test_the_crawl_qualifies(physics):
+@pytest.mark.parametrize("leg", range(5))
+def test_the_crawl_qualifies(physics, leg):
+    """Each single disabled leg crawls 8 s and turns 4 s (full length: about 2 s each)."""
     from pentapod_kin.physics.qualification import run_case
 
-    _, failures = _check(run_case("crawl-leg0", seconds=SHORT), "crawl-leg0")
+    s, failures = _check(run_case(f"crawl-leg{leg}"), f"crawl-leg{leg}")
     assert failures == []
+    assert s["overspeed_tick_share"] == 0.0
+    # bench/qualify_physics.py: 0.24-0.39 m planned in the 8 s (the walk's 1 m/s^2 and
+    # the planner's sway would cover more, and slip over the 3 mm median)
+    assert s["planned_distance_m"] >= 0.2
+
+
+def test_the_crawls_centre_of_mass_is_mujocos(physics, mujoco):
+    """The planner's crawl takes its margin about the mass model's centre of mass."""
+    from pentapod_kin.gait import crawl_robot
+    from pentapod_kin.gait.centre_of_mass import MassPoints
+
+    robot = crawl_robot(pk.Robot(), (0,))
+    angles = Planner(robot, 0.01, disabled_legs=(0,)).state.angles
+    scene = physics.build_scene(robot, "DS3218")
+    scene.data.qpos[scene.joint_qpos] = pk.models.to_joint_positions(robot, angles)
+    scene.data.qpos[:7] = [0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0]
+    mujoco.mj_forward(scene.model, scene.data)
+    com = MassPoints(robot).com_body(robot, angles)
+    np.testing.assert_allclose(com, scene.data.subtree_com[1], atol=1e-12)
+    assert np.hypot(*com[:2]) == pytest.approx(0.011, abs=5e-4)  # towards the tucked leg
 
 
 def test_closed_loop_gives_the_tilt_to_crawls_only(physics):

@@ -117,8 +117,11 @@ def feasible(p: _F, pose: _F, twist: _F, settle: _F, offset: _F, step: _F, scale
              dt: float, feet: _F, stance: _B, prev: _F, max_step: float, floor: float,
              lift: float, target_body: _F, swing_body: _F, due: _B, due_floor: _F,
              landed: _F, margins: _F, kept: _B, held: _B, held_world: _F, active: _B,
-             com_body: _F, new_pose: _F, angles: _F) -> bool:
+             com_body: _F, brake: float, new_pose: _F, angles: _F) -> bool:
     """Whether ``scale`` of the twist (and the settle and step) keeps every limit.
+
+    The margins hold where the centre of mass would stop, ``brake`` times the
+    speed squared further on (``brake`` 0: where it is).
 
     Writes the pose, and with posed parameters ``p`` the offset ``offset + step``
     into them.
@@ -158,6 +161,11 @@ def feasible(p: _F, pose: _F, twist: _F, settle: _F, offset: _F, step: _F, scale
             bx, by, bz = to_body(r, new_pose, feet[leg, 0], feet[leg, 1], feet[leg, 2] + lift)
             if not solve_foot(bx, by, bz, p, leg)[3]:
                 return False
+    if brake > 0.0:
+        dx, dy = new_pose[0] - pose[0], new_pose[1] - pose[1]
+        # the way to a stop at the largest acceleration, v^2 / (2 a), along the motion
+        ahead = brake * math.hypot(dx, dy) / (dt * dt)
+        cx, cy = cx + ahead * dx, cy + ahead * dy
     if margin(feet, stance, cx, cy) < floor:
         return False
     landed_feet(new_pose, feet, stance, target_body, landed)
@@ -172,8 +180,8 @@ def feasible(p: _F, pose: _F, twist: _F, settle: _F, offset: _F, step: _F, scale
 def body_kernel(p: _F, pose: _F, twist: _F, settle: _F, offset: _F, step: _F, dt: float,
                 feet: _F, stance: _B, prev: _F, max_step: float, min_margin: float,
                 lift_margin: float, lift: float, target_body: _F, swing_body: _F, due: _B,
-                held: _B, held_world: _F, active: _B, com_body: _F, bisections: int,
-                new_pose: _F, angles: _F) -> float:
+                held: _B, held_world: _F, active: _B, com_body: _F, brake: float,
+                bisections: int, new_pose: _F, angles: _F) -> float:
     """Largest scale in [0, 1] of ``twist`` this tick that keeps every limit.
 
     ``settle`` is the change of body height, roll and pitch asked this tick
@@ -226,7 +234,8 @@ def body_kernel(p: _F, pose: _F, twist: _F, settle: _F, offset: _F, step: _F, dt
     def fits(scale: float, floor: float) -> bool:
         return feasible(p, pose, twist, settle, offset, step, scale, dt, feet, stance, prev,
                         max_step, floor, lift, target_body, swing_body, due, due_floor, landed,
-                        margins, kept, held, held_world, active, com_body, new_pose, angles)
+                        margins, kept, held, held_world, active, com_body, brake, new_pose,
+                        angles)
 
     if (settle[0] != 0.0 or settle[1] != 0.0 or settle[2] != 0.0
             or np.any(step != 0.0)):

@@ -190,6 +190,11 @@ command_timeout, touchdown_speed : optional
                                     if self._disabled else FreeGait(robot, p, self._footholds))
         self._max_step = robot.servo_speed * self._dt
         self._du_max = min(1.0, self._dt / p.min_swing_time)
+        # crawling with the acceleration limited, the margins are kept where the
+        # body could stop: it is held at the margin under every step, and a stop
+        # within a tick shakes the three feet down (the walk's stops are rare)
+        self._brake = (0.5 / p.max_acceleration if p.max_acceleration is not None
+                       and self._disabled else 0.0)
         self.t = 0.0
         active = np.ones(robot.n_legs, dtype=np.bool_)
         active[list(self._disabled)] = False
@@ -456,8 +461,8 @@ command_timeout, touchdown_speed : optional
             w.leg_params, w.pose, twist, w.settle, posing.offset, posing.step, self._dt,
             w.feet, w.contact, w.angles, self._max_step, p.min_margin,
             p.min_margin + p.lift_margin_buffer, p.lift_height, w.target_body, w.swing_body,
-            self._stepping.due, held_feet, held_world, w.active, w.com_body, p.bisections,
-            self._next_pose, self._next_angles,
+            self._stepping.due, held_feet, held_world, w.active, w.com_body, self._brake,
+            p.bisections, self._next_pose, self._next_angles,
         )
         w.pose, self._next_pose = self._next_pose, w.pose
         if posing.achieve():

@@ -19,12 +19,14 @@ import numpy as np
 from .. import terrain as _terrain
 from .._scalars import positive
 from ..gait import GaitParams, crawl_robot
+from ..gait.params import CRAWL_FRACTIONS
 from ..robot import Robot
 from .results import PhysicsRun
 from .runs import closed_loop
 from .servo_model import ServoModel
 
-__all__ = ["CASES", "MAX_ACCELERATION", "Case", "physical_params", "run_case"]
+__all__ = ["CASES", "CRAWL_ACCELERATION", "CRAWL_SWAY_SPEED", "MAX_ACCELERATION", "Case",
+           "physical_params", "run_case"]
 
 #: The walking speed of the heading cases, m/s (the report's 100 mm/s).
 SPEED = 0.1
@@ -41,11 +43,29 @@ TURN_RATE = 0.5
 #: static margin. It takes 0.1 s to reach 0.1 m/s.
 MAX_ACCELERATION = 1.0
 
+#: The crawl's largest body acceleration on the simulated robot, m/s^2: the
+#: crawl starts and stops under every step, on three feet, one of them
+#: carrying little of the weight; half the walk's limit keeps its stance slip
+#: within the limits.
+CRAWL_ACCELERATION = 0.5
+
+#: The crawl's sway speed on the simulated robot, leg lengths per second
+#: (0.06 m/s on the default robot; the planner's crawl sways at 0.6): a sway
+#: is a sideways start and stop under every step, and the foot opposite the
+#: swinging one, carrying little of the weight, slips under it.
+CRAWL_SWAY_SPEED = 0.24
+
 
 def physical_params(disabled_legs: tuple[int, ...] = ()) -> GaitParams:
-    """Return the simulated robot's gait: the planner's, at :data:`MAX_ACCELERATION`."""
-    base = GaitParams.crawl() if disabled_legs else GaitParams()
-    return base.replace(max_acceleration=MAX_ACCELERATION)
+    """Return the simulated robot's gait.
+
+    The planner's, at :data:`MAX_ACCELERATION`; crawling (``disabled_legs``),
+    its crawl at :data:`CRAWL_ACCELERATION` and :data:`CRAWL_SWAY_SPEED`.
+    """
+    if not disabled_legs:
+        return GaitParams(max_acceleration=MAX_ACCELERATION)
+    return GaitParams.crawl(fractions={**CRAWL_FRACTIONS, "sway_speed": CRAWL_SWAY_SPEED},
+                            max_acceleration=CRAWL_ACCELERATION)
 
 
 @dataclass(frozen=True)
