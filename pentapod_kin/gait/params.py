@@ -75,7 +75,8 @@ class GaitParams:
         remaining stance feet keep the centre of mass this far inside their
         hull, and the body never moves so that the margin drops below it.
     lift_height : float or None, scaled 0.12 L [30 mm]
-        Swing height of a foot above the line from lift-off to touchdown.
+        Swing height of a foot above the line from lift-off to touchdown
+        (:meth:`crawl`'s: 0.08 L).
     foothold_margin : float or None, scaled 0.02 L [5 mm]
         Distance kept from the workspace boundary (at ground and at swing
         height) by footholds and by the look-ahead.
@@ -137,7 +138,7 @@ class GaitParams:
         next leg can lift, on top of the command.
     sway_speed : float or None, scaled 0.5 L/s [0.125 m/s]
         Crawling: the sway's speed cap when faster than the command, and the
-        speed of an escape move.
+        speed of an escape move (:meth:`crawl`'s: 0.6 L/s).
     sway_margin : float or None, scaled 0.012 L [3 mm]
         Crawling: margin a sway leaves beyond what the waiting lift needs.
     crawl_half_stride : float or None, scaled 0.24 L [60 mm]
@@ -239,7 +240,10 @@ class GaitParams:
         A smaller stability margin by default, 0.02 L (5 mm on the default
         robot): with four working legs the body must sway over the feet down
         before every lift, and the five-legged walk's 10 mm leaves it little
-        room to. ``changes`` override any field.
+        room to. A lower lift, 0.08 L (20 mm), and a faster sway, 0.6 L/s
+        (0.15 m/s), so that a step takes less time: the margin is taken about
+        the centre of mass, which a tucked leg moves off the body origin.
+        ``changes`` override any field.
 
         Examples
         --------
