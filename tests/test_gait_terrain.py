@@ -281,7 +281,7 @@ def walked_and_turned(traj):
 def tucked_com(robot, disabled):
     """The crawl's centre of mass, body frame: the mass model's standing on flat ground."""
     standing = Planner(robot, DT, disabled_legs=disabled).state.angles
-    return MassPoints(robot).com_body(robot, standing)
+    return MassPoints(robot).com_body(standing)
 
 
 def check_disabled_leg(robot, traj, leg, ground=None):
@@ -402,7 +402,7 @@ def test_the_escape_search_matches_the_reference():
     robot = ROBOT.for_disabled_legs((2,))
     planner = Planner(robot, DT, disabled_legs=(2,), min_margin=DISABLED_MARGIN)
     # the crawl's centre of mass (body frame): standing, the leg tucked
-    com_body = MassPoints(robot).com_body(robot, planner.state.angles)
+    com_body = MassPoints(robot).com_body(planner.state.angles)
     offsets = offset_grid(0.06, 0.004)[::7]
     found = 0
     for tick in range(240):

@@ -274,9 +274,13 @@ def test_the_crawls_centre_of_mass_is_mujocos(physics, mujoco):
     scene.data.qpos[scene.joint_qpos] = pk.models.to_joint_positions(robot, angles)
     scene.data.qpos[:7] = [0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0]
     mujoco.mj_forward(scene.model, scene.data)
-    com = MassPoints(robot).com_body(robot, angles)
+    com = MassPoints(robot).com_body(angles)
     np.testing.assert_allclose(com, scene.data.subtree_com[1], atol=1e-12)
     assert np.hypot(*com[:2]) == pytest.approx(0.011, abs=5e-4)  # towards the tucked leg
+    for bad, message in ((angles[:4], r"5 x 3 finite joint angles, got shape \(4, 3\)"),
+                         (np.full((5, 3), np.nan), "5 x 3 finite"), ("ab", "real numbers")):
+        with pytest.raises(ValueError, match=message):
+            MassPoints(robot).com_body(bad)
 
 
 def test_closed_loop_gives_the_tilt_to_crawls_only(physics):

@@ -13,7 +13,7 @@ from __future__ import annotations
 
 import numpy as np
 from numba import njit
-from numpy.typing import NDArray
+from numpy.typing import ArrayLike, NDArray
 
 from .._core._config import JIT
 from .._core._leg import write_leg_points
@@ -50,6 +50,7 @@ class MassPoints:
 
     def __init__(self, robot: Robot) -> None:
         model = mass_model(robot, get_servo(robot.servo))
+        self._params = robot._params
         base = model["base_link"]
         self.body = base.mass * base.com
         lengths = (robot.coxa, robot.femur, robot.tibia)
@@ -63,11 +64,43 @@ class MassPoints:
                 self.fractions[i, k] = link.com[0] / length
         self.total = float(base.mass + self.links.sum())
 
-    def com_body(self, robot: Robot, angles: _F) -> np.ndarray:
-        """Centre of mass ``(3,)`` in the body frame at joint ``angles`` ``(n_legs, 3)``."""
+    def com_body(self, angles: ArrayLike) -> np.ndarray:
+        """Return the centre of mass in the body frame at joint angles.
+
+        Parameters
+        ----------
+        angles : array-like, shape (n_legs, 3)
+            ``(theta, phi, alpha)`` of every leg, radians.
+
+        Returns
+        -------
+        ndarray, shape (3,)
+            Metres.
+
+        Raises
+        ------
+        ValueError
+            If ``angles`` is not ``(n_legs, 3)`` finite numbers.
+
+        Examples
+        --------
+        >>> import pentapod_kin as pk
+        >>> from pentapod_kin.gait import Planner
+        >>> robot = pk.Robot().for_disabled_legs((0,))
+        >>> standing = Planner(robot, 0.01, disabled_legs=(0,)).state.angles
+        >>> com = MassPoints(robot).com_body(standing)
+        >>> round(float(com[0]), 4)  # 11 mm towards the tucked leg 0, straight ahead
+        0.011
+        """
+        try:
+            a = np.array(angles, dtype=np.float64)
+        except (TypeError, ValueError) as exc:
+            raise ValueError(f"angles must be real numbers, got {angles!r:.80}") from exc
+        if a.shape != self.links.shape or not np.isfinite(a).all():
+            raise ValueError(f"angles must be {self.links.shape[0]} x 3 finite joint angles, "
+                             f"got shape {a.shape}")
         out = np.empty(3)
-        com_body_kernel(angles, robot._params, self.body, self.links, self.fractions,
-                        self.total, out)
+        com_body_kernel(a, self._params, self.body, self.links, self.fractions, self.total, out)
         return out
 
 

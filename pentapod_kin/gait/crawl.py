@@ -153,7 +153,7 @@ class Crawl(Stepping):
         feet = self.tucked_feet(walk.neutral, walk.neutral)
         angles = np.array([solve_one(*feet[leg], self.robot._params, leg)[:3]
                            for leg in range(feet.shape[0])])
-        walk.com_body = self._mass.com_body(self.robot, angles)
+        walk.com_body = self._mass.com_body(angles)
 
     def tucked_feet(self, neutral: np.ndarray, feet_body: np.ndarray) -> np.ndarray:
         """``feet_body`` with each disabled leg pulled in towards its hip and up, in reach."""
