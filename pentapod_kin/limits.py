@@ -41,6 +41,7 @@ __all__ = [
     "MAX_TICKS",
     "MAX_TRAJECTORY_BYTES",
     "MIN_DESIGN_DURATION",
+    "MIN_LENGTH",
     "MIN_FPS",
     "MIN_SIM_DT",
     "MIN_TELEOP_DT",
@@ -55,6 +56,12 @@ MAX_LEGS = 64
 #: seven times the default leg. Deriving a robot's default stance searches a
 #: 1 mm grid over the leg's reach, under a second for 64 such legs.
 MAX_LENGTH = 1.0
+
+#: Shortest body radius and leg segment, metres: a millimetre, far below any
+#: real leg. Much shorter, the kinematics' fixed tolerances (the boundary's
+#: 1e-6 m) are no longer small against the leg, and the default stance's
+#: arithmetic overflows (a femur of 1e-302 m).
+MIN_LENGTH = 1e-3
 
 #: Largest robot (or servo map) JSON file read, bytes. A 64-leg robot with every
 #: array written out is about 20 kB.

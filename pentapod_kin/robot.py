@@ -33,8 +33,8 @@ from ._robot_defaults import (
     default_stance,
     neutral_reach_at,
 )
-from ._scalars import _received, integer, positive
-from .limits import MAX_LEGS, MAX_LENGTH
+from ._scalars import _received, integer, positive, real
+from .limits import MAX_LEGS, MAX_LENGTH, MIN_LENGTH
 
 __all__ = ["JOINT_NAMES", "Robot", "default_joint_limits"]
 
@@ -97,10 +97,11 @@ class Robot:
         Number of legs, 3 to :data:`~pentapod_kin.limits.MAX_LEGS` (64).
     body_radius : float, default 0.10
         Radius of the circle the hips sit on by default, metres (the report's
-        200 mm body diameter), at most :data:`~pentapod_kin.limits.MAX_LENGTH`.
+        200 mm body diameter), from :data:`~pentapod_kin.limits.MIN_LENGTH` (1 mm)
+        to :data:`~pentapod_kin.limits.MAX_LENGTH` (1 m).
     coxa, femur, tibia : float, default 0.045, 0.075, 0.13
-        Segment lengths ``A``, ``B``, ``C`` of every leg, metres, at most
-        ``MAX_LENGTH`` (1 m) each.
+        Segment lengths ``A``, ``B``, ``C`` of every leg, metres, from
+        ``MIN_LENGTH`` to ``MAX_LENGTH`` each.
     mount_angles : array-like, shape (n_legs,), optional
         Mount direction of each leg in the body frame, radians
         (counter-clockwise from x). Default ``i * 2*pi/n_legs``.
@@ -185,10 +186,10 @@ class Robot:
         neutral_feet: Any = None,
     ) -> None:
         n = integer(n_legs, "n_legs", low=3, high=MAX_LEGS)
-        body_radius = positive(body_radius, "body_radius", high=MAX_LENGTH)
-        coxa = positive(coxa, "coxa", high=MAX_LENGTH)
-        femur = positive(femur, "femur", high=MAX_LENGTH)
-        tibia = positive(tibia, "tibia", high=MAX_LENGTH)
+        body_radius = real(body_radius, "body_radius", low=MIN_LENGTH, high=MAX_LENGTH)
+        coxa = real(coxa, "coxa", low=MIN_LENGTH, high=MAX_LENGTH)
+        femur = real(femur, "femur", low=MIN_LENGTH, high=MAX_LENGTH)
+        tibia = real(tibia, "tibia", low=MIN_LENGTH, high=MAX_LENGTH)
         from .servo.catalogue import get_servo  # the servo package imports this module
 
         rating = get_servo(servo)

@@ -99,7 +99,7 @@ def _bad_robot(tmp_path):
         (lambda tmp: ["robot", "--robot", str(tmp / "missing.json")], "cannot read robot file"),
         (lambda tmp: ["robot", "--robot", _bad_json(tmp)], "is refused: not valid JSON"),
         (lambda tmp: ["robot", "--robot", _bad_robot(tmp)],
-         "coxa must be a finite number in (0, 1], got -1"),
+         "coxa must be a finite number in [0.001, 1], got -1"),
         (lambda tmp: ["workspace", "--resolution", "nan"],
          "must be a positive finite number, got nan"),
         (lambda tmp: ["workspace", "--out", str(tmp / "no" / "dir.png")], "cannot write"),

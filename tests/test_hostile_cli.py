@@ -177,7 +177,7 @@ def _write(tmp_path, content):
     ('{"n_legs": 100000}', "n_legs must be an integer in [3, 64], got 100000"),
     ('{"n_legs": 1e9}', "n_legs must be an integer, got 1000000000.0"),
     ('{"n_legs": 1e999}', "n_legs must be an integer, got inf"),
-    ('{"coxa": NaN}', "coxa must be a finite number in (0, 1], got nan"),
+    ('{"coxa": NaN}', "coxa must be a finite number in [0.001, 1], got nan"),
     ('{"coxa": "0.05"}', "coxa must be a real number, got '0.05'"),
     ('{"mount_angles": [1, 2, "x", 4, 5]}', "mount_angles must be a real array"),
     ('{"mount_angles": [1e400, 0, 0, 0, 0]}', "mount_angles must be finite"),
@@ -204,7 +204,7 @@ def test_a_robot_file_that_is_no_file_never_blocks(tmp_path, capsys):
     ("[" * 5000, "nested 5000 deep"),
     (b"\xff\xfe", "not UTF-8"),
     ('{"robot": {"n_legs": ' + "9" * 500 + "}}", "an integer of 500 digits"),
-    ('{"robot": {"coxa": 1e300}}', "coxa must be a finite number in (0, 1]"),
+    ('{"robot": {"coxa": 1e300}}', "coxa must be a finite number in [0.001, 1]"),
     ('{"offsets": NaN}', None),
     ("[]", None),
 ])
