@@ -19,7 +19,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import ArrayLike
 
-from ._core._frames import points_to_body, points_to_world, rotation_rows, rotations_kernel
+from ._core._frames import rotation_rows, rotations_kernel, transform_points
 
 __all__ = ["body_to_world", "pose_rotation", "pose_to_body", "pose_to_world", "rotation",
            "world_to_body"]
@@ -154,17 +154,17 @@ def pose_rotation(pose: np.ndarray) -> np.ndarray:
 
 def pose_to_world(pose: np.ndarray, points_body: np.ndarray) -> np.ndarray:
     """World coordinates of body-frame points ``(..., 3)`` for one pose, unchecked."""
-    return _transformed(points_to_world, pose, points_body)
+    return _transformed(pose, points_body, into_body=False)
 
 
 def pose_to_body(pose: np.ndarray, points_world: np.ndarray) -> np.ndarray:
     """Body-frame coordinates of world points ``(..., 3)`` for one pose, unchecked."""
-    return _transformed(points_to_body, pose, points_world)
+    return _transformed(pose, points_world, into_body=True)
 
 
-def _transformed(kernel: Any, pose: np.ndarray, points: Any) -> np.ndarray:
-    """``kernel`` (a :mod:`._core._frames` point transform) over ``points`` of any batch shape."""
+def _transformed(pose: np.ndarray, points: Any, *, into_body: bool) -> np.ndarray:
+    """``transform_points`` (``_core._frames``) over ``points`` of any batch shape."""
     p = np.asarray(points, dtype=np.float64)
     out = np.empty(p.shape)
-    kernel(pose, p.reshape(-1, 3), out.reshape(-1, 3))
+    transform_points(pose, p.reshape(-1, 3), out.reshape(-1, 3), into_body)
     return out

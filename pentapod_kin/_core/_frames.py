@@ -50,21 +50,16 @@ def to_world(r, pose, x, y, z):
 
 
 @njit(**JIT)
-def points_to_body(pose, points, out):
-    """World points ``(K, 3)`` -> body frame of one ``pose``, into ``out`` ``(K, 3)``."""
+def transform_points(pose, points, out, into_body):
+    """Move points ``(K, 3)`` of one ``pose`` into ``out`` ``(K, 3)``.
+
+    World -> body frame if ``into_body``, else body -> world.
+    """
     r = rotation_rows(pose[3], pose[4], pose[5])
     for k in range(points.shape[0]):
-        out[k, 0], out[k, 1], out[k, 2] = to_body(r, pose, points[k, 0], points[k, 1],
-                                                  points[k, 2])
-
-
-@njit(**JIT)
-def points_to_world(pose, points, out):
-    """Body points ``(K, 3)`` of one ``pose`` -> world frame, into ``out`` ``(K, 3)``."""
-    r = rotation_rows(pose[3], pose[4], pose[5])
-    for k in range(points.shape[0]):
-        out[k, 0], out[k, 1], out[k, 2] = to_world(r, pose, points[k, 0], points[k, 1],
-                                                   points[k, 2])
+        x, y, z = points[k, 0], points[k, 1], points[k, 2]
+        out[k, 0], out[k, 1], out[k, 2] = (to_body(r, pose, x, y, z) if into_body
+                                           else to_world(r, pose, x, y, z))
 
 
 @njit(**JIT)
