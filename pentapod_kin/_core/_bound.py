@@ -51,50 +51,68 @@ def _divsqrt(x, y, z):
 
 
 @njit(inline="always", **JIT)
+def _thirds(a, lo, hi):
+    """Legs ``[lo, hi)`` of each third of the flat ``a`` (one value of each leg), as views.
+
+    The loops index the views from 0: indexed at ``lo + j`` with ``lo`` computed
+    at run time (the parallel chunks), ``a`` keeps Numba's negative-index
+    wraparound inside the loop, which then does not vectorise (the parallel
+    bounds ran 4x slower than the serial ones on one thread).
+    """
+    n = a.size // 3
+    return a[lo:hi], a[n + lo:n + hi], a[2 * n + lo:2 * n + hi]
+
+
+@njit(inline="always", **JIT)
 def _divsqrt_angles_range(src, dst, ok, lo, hi):
-    n = ok.size
-    for j in range(lo, hi):
-        x, y, z = src[j], src[n + j], src[2 * n + j]
-        q1, q2, q3, r1, r2 = _divsqrt(x, y, z)
-        dst[j] = q1 + r1
-        dst[n + j] = q2 + r2
-        dst[2 * n + j] = q3
-        ok[j] = r1 > r2
+    x, y, z = _thirds(src, lo, hi)
+    u, v, w = _thirds(dst, lo, hi)
+    mask = ok[lo:hi]
+    for j in range(mask.size):
+        q1, q2, q3, r1, r2 = _divsqrt(x[j], y[j], z[j])
+        u[j] = q1 + r1
+        v[j] = q2 + r2
+        w[j] = q3
+        mask[j] = r1 > r2
 
 
 @njit(inline="always", **JIT)
 def _divsqrt_mask_range(src, ok, lo, hi):
-    n = ok.size
-    for j in range(lo, hi):
-        q1, q2, q3, r1, r2 = _divsqrt(src[j], src[n + j], src[2 * n + j])
-        ok[j] = q1 + q2 + r1 > q3 + r2
+    x, y, z = _thirds(src, lo, hi)
+    mask = ok[lo:hi]
+    for j in range(mask.size):
+        q1, q2, q3, r1, r2 = _divsqrt(x[j], y[j], z[j])
+        mask[j] = q1 + q2 + r1 > q3 + r2
 
 
 @njit(inline="always", **JIT)
 def _stream_angles_range(src, dst, ok, lo, hi):
-    n = ok.size
-    for j in range(lo, hi):
-        x, y, z = src[j], src[n + j], src[2 * n + j]
-        dst[j] = x + 1.0
-        dst[n + j] = y + 1.0
-        dst[2 * n + j] = z + 1.0
-        ok[j] = x > y
+    x, y, z = _thirds(src, lo, hi)
+    u, v, w = _thirds(dst, lo, hi)
+    mask = ok[lo:hi]
+    for j in range(mask.size):
+        u[j] = x[j] + 1.0
+        v[j] = y[j] + 1.0
+        w[j] = z[j] + 1.0
+        mask[j] = x[j] > y[j]
 
 
 @njit(inline="always", **JIT)
 def _stream_feet_range(src, dst, lo, hi):
-    n = src.size // 3
-    for j in range(lo, hi):
-        dst[j] = src[j] + 1.0
-        dst[n + j] = src[n + j] + 1.0
-        dst[2 * n + j] = src[2 * n + j] + 1.0
+    x, y, z = _thirds(src, lo, hi)
+    u, v, w = _thirds(dst, lo, hi)
+    for j in range(x.size):
+        u[j] = x[j] + 1.0
+        v[j] = y[j] + 1.0
+        w[j] = z[j] + 1.0
 
 
 @njit(inline="always", **JIT)
 def _stream_mask_range(src, ok, lo, hi):
-    n = ok.size
-    for j in range(lo, hi):
-        ok[j] = src[j] + src[n + j] > src[2 * n + j]
+    x, y, z = _thirds(src, lo, hi)
+    mask = ok[lo:hi]
+    for j in range(mask.size):
+        mask[j] = x[j] + y[j] > z[j]
 
 
 @njit(inline="always", **JIT)
