@@ -2,8 +2,10 @@
 
 For each kernel (compiled afresh, since cached code cannot be inspected) it
 prints the widest vector register its packed double arithmetic uses, the
-packed and scalar divisions and square roots, the gathers and scatters, the
-permutes (the de-interleaving) and the calls. A kernel whose loop vectorised
+packed and scalar divisions and square roots, the packed multiplies (FMAs
+included) and adds (subtracts included), which the ``arith`` bounds repeat per
+leg, the gathers and scatters, the permutes (the de-interleaving) and the
+calls. A kernel whose loop vectorised
 has as many packed divisions and square roots as its bound
 (:mod:`pentapod_kin._core._bound`), no gathers, and no calls but Numba's
 runtime and the libm fallback of ``forward``. The answer depends on the CPU,
@@ -24,6 +26,8 @@ PATTERNS = {
     "packed div": r"vdivpd\s",
     "scalar div": r"vdivsd\s",
     "packed sqrt": r"vsqrtpd\s",
+    "packed mul/fma": r"v(?:mul|f(?:n)?m(?:add|sub)\w*)pd\s",
+    "packed add/sub": r"v(?:add|sub)pd\s",
     "scalar sqrt": r"vsqrtsd\s",
     "gather": r"vgather\w+\s",
     "scatter": r"vscatter\w+\s",
@@ -57,6 +61,9 @@ def _calls(robot):
         "forward_kernel": (_kernels.forward_kernel, feet, p, angles),
         "bound divsqrt_angles": (_bound.divsqrt_angles, flat, flat_out, flat_mask),
         "bound divsqrt_mask": (_bound.divsqrt_mask, flat, flat_mask),
+        "bound arith_angles": (_bound.arith_angles, flat, flat_out, flat_mask),
+        "bound arith_mask": (_bound.arith_mask, flat, flat_mask),
+        "bound arith_feet": (_bound.arith_feet, flat, flat_out),
         "bound stream_angles": (_bound.stream_angles, flat, flat_out, flat_mask),
         "bound stream_mask": (_bound.stream_mask, flat, flat_mask),
         "bound stream_feet": (_bound.stream_feet, flat, flat_out),

@@ -29,6 +29,9 @@ import sys
 import tempfile
 import time
 
+#: The bounds of ``pentapod_kin.benchmark.bound_calls``, one pair of columns each.
+BOUNDS = ("div+sqrt bound", "arith bound", "stream bound")
+
 STARTUP = (
     "import pentapod_kin as pk; r = pk.Robot(); pk.inverse(r, r.neutral_feet)"
 )
@@ -71,13 +74,14 @@ def _bound_table(benchmarks):
     best = {(b["extra_info"]["op"], b["extra_info"]["threads"], b["extra_info"]["impl"]):
             b["stats"]["min"] / b["extra_info"]["poses"] * 1e9
             for b in benchmarks if "threads" in b["extra_info"]}
-    lines = ["| kernel | threads | ns per pose | div+sqrt bound, ns | x the div+sqrt bound | "
-             "stream bound, ns | x the stream bound |", "|---|---|---:|---:|---:|---:|---:|"]
+    header = " | ".join(f"{b}, ns | x the {b}" for b in BOUNDS)
+    lines = [f"| kernel | threads | ns per pose | {header} |",
+             "|---|---|---:|" + "---:|" * 2 * len(BOUNDS)]
     for (op, threads, impl), ns in sorted(best.items()):
         if impl != "kernel":
             continue
         cells = []
-        for bound in ("div+sqrt bound", "stream bound"):
+        for bound in BOUNDS:
             b = best.get((op, threads, bound))
             cells += ["", ""] if b is None else [f"{b:.1f}", f"{ns / b:.2f}x"]
         lines.append(f"| {op} | {threads} | {ns:.1f} | " + " | ".join(cells) + " |")

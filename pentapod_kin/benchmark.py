@@ -31,6 +31,7 @@ __all__ = [
     "best_time",
     "kinematics_timings",
     "single_pose_timings",
+    "BOUNDS",
     "bound_calls",
     "bound_timings",
     "bound_table",
@@ -120,8 +121,8 @@ def bound_calls(robot: Robot, poses: int) -> dict[tuple[str, str], dict[str, Cal
     """Each batch kernel and its bound kernels on the same arrays, 1 thread and all threads.
 
     Keys are ``(op, threads)`` with ``threads`` ``"1"`` or ``"all"``; values map
-    ``"kernel"``, ``"div+sqrt bound"`` (inverse and in_workspace only) and
-    ``"stream bound"`` to calls without arguments. The kernels are called
+    ``"kernel"``, ``"div+sqrt bound"`` (inverse and in_workspace only),
+    ``"arith bound"`` and ``"stream bound"`` to calls without arguments. The kernels are called
     directly (no wrapper), the bounds on the flat views of the same arrays
     (:mod:`pentapod_kin._core._bound`).
     """
@@ -137,18 +138,27 @@ def bound_calls(robot: Robot, poses: int) -> dict[tuple[str, str], dict[str, Cal
         calls["inverse", threads] = {
             "kernel": run(k, "inverse_kernel", feet, p, out, ok),
             "div+sqrt bound": run(b, "divsqrt_angles", src, dst, mask),
+            "arith bound": run(b, "arith_angles", src, dst, mask),
             "stream bound": run(b, "stream_angles", src, dst, mask),
         }
         calls["in_workspace", threads] = {
             "kernel": run(k, "workspace_kernel", feet, p, ok),
             "div+sqrt bound": run(b, "divsqrt_mask", src, mask),
+            "arith bound": run(b, "arith_mask", src, mask),
             "stream bound": run(b, "stream_mask", src, mask),
         }
         calls["forward", threads] = {
             "kernel": run(k, "forward_kernel", angles, p, out),
+            "arith bound": run(b, "arith_feet", src, dst),
             "stream bound": run(b, "stream_feet", src, dst),
         }
     return calls
+
+
+#: The bounds of :func:`bound_calls`, in the columns of the bound tables.
+BOUNDS = ("div+sqrt bound", "arith bound", "stream bound")
+_BOUND_HEADER = "| kernel | threads | ns per pose | " + " | ".join(
+    f"{b}, ns | x the {b}" for b in BOUNDS) + " |"
 
 
 def bound_timings(robot: Robot, poses: int, round_s: float) -> list[Timing]:
@@ -167,14 +177,13 @@ def bound_table(timings: list[Timing]) -> list[str]:
     ``timings`` are those of :func:`bound_timings`.
     """
     best = {(t.op, t.impl): t for t in timings}
-    lines = ["| kernel | threads | ns per pose | div+sqrt bound, ns | x the div+sqrt bound | "
-             "stream bound, ns | x the stream bound |", "|---|---|---:|---:|---:|---:|---:|"]
+    lines = [_BOUND_HEADER, "|---|---|---:|" + "---:|" * 2 * len(BOUNDS)]
     for t in timings:
         name, threads = t.impl.split(", ")
         if name != "kernel":
             continue
         cells = []
-        for bound in ("div+sqrt bound", "stream bound"):
+        for bound in BOUNDS:
             b = best.get((t.op, f"{bound}, {threads}"))
             cells += ["", ""] if b is None else [f"{b.ns_per_pose:.1f}",
                                                  f"{t.seconds / b.seconds:.2f}x"]
