@@ -266,7 +266,8 @@ def report(robot: Robot | None = None, quick: bool = False, file: TextIO = sys.s
     compare(robot, poses=sizes[-1], round_s=round_s, file=file)
     poses = 10_000 if quick else 200_000
     print(f"\nbatch kernels against their bounds ({poses:,} poses, best of 7 rounds; a bound "
-          "does the kernel's divisions and square roots, or only moves its bytes):", file=file)
+          "does the kernel's divisions and square roots, or those and its multiplies and adds "
+          "(arith), or only moves its bytes):", file=file)
     for line in bound_table(bound_timings(robot, poses, round_s)):
         print(line, file=file)
     cycle = control_cycle_time(robot, round_s)
