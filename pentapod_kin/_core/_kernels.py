@@ -11,8 +11,12 @@ by unit-stride loads. The inverse solve runs as two loops over a group (the
 reach and the atan2 arguments into a small scratch, then the angles and the
 limits): each body is short enough that more of its iterations overlap. A
 C-contiguous batch is read in place; a strided one is copied a group at a
-time into a small scratch first. Each kernel comes as a
-serial kernel (one control cycle, small batches) and a ``*_parallel`` kernel
+time into a small scratch first. The constants of the atan2 and sincos
+polynomials come into the loops through :func:`._vmath.opaque`, so the loops
+read them from registers or the stack instead of loading each one's address
+and broadcasting it from the constant pool every iteration (the inverse
+solve's two loops: 330 instructions per 8 feet before, 288 after). Each
+kernel comes as a serial kernel (one control cycle, small batches) and a ``*_parallel`` kernel
 that splits the groups over Numba's threads; both run the same group code, so
 they give bit-identical results.
 """
@@ -35,6 +39,7 @@ from ._leg import (
     write_leg_points,
 )
 from ._vmath import (
+    ATAN2_CONSTANTS,
     SINCOS_CONSTANTS,
     SINCOS_MAX_ARG,
     opaque,
@@ -116,11 +121,11 @@ _HALF_ROWS = 7
 
 
 @njit(inline="always", **JIT)
-def _reach_group(src, lane_p, rows, m):
+def _reach_group(src, lane_p, atan2_k, rows, m):
     """First half of the solve of the ``m`` feet of ``src`` into the scratch ``rows``."""
     for j in range(m):
         theta, sin_both, cos_alpha, re, im, guess, reach = solve_leg_reach(
-            src[3 * j], src[3 * j + 1], src[3 * j + 2], ik_constants(lane_p, j)
+            src[3 * j], src[3 * j + 1], src[3 * j + 2], ik_constants(lane_p, j), atan2_k
         )
         rows[0, j] = theta
         rows[1, j] = sin_both
@@ -132,18 +137,18 @@ def _reach_group(src, lane_p, rows, m):
 
 
 @njit(inline="always", **JIT)
-def _angles(rows, lane_p, j):
+def _angles(rows, lane_p, atan2_k, j):
     """Second half of the solve of foot ``j`` of the group from the scratch ``rows``."""
     return solve_leg_angles(rows[0, j], rows[1, j], rows[2, j], rows[3, j], rows[4, j],
-                            rows[5, j], rows[6, j] != 0.0, ik_constants(lane_p, j))
+                            rows[5, j], rows[6, j] != 0.0, ik_constants(lane_p, j), atan2_k)
 
 
 @njit(inline="always", **JIT)
-def _solve_group(src, lane_p, rows, dst, ok, m):
+def _solve_group(src, lane_p, atan2_k, rows, dst, ok, m):
     """Inverse solve of the ``m`` feet of ``src`` into ``dst`` and ``ok`` (flat)."""
-    _reach_group(src, lane_p, rows, m)
+    _reach_group(src, lane_p, atan2_k, rows, m)
     for j in range(m):
-        theta, phi, alpha, good = _angles(rows, lane_p, j)
+        theta, phi, alpha, good = _angles(rows, lane_p, atan2_k, j)
         dst[3 * j] = theta if good else math.nan
         dst[3 * j + 1] = phi if good else math.nan
         dst[3 * j + 2] = alpha if good else math.nan
@@ -151,11 +156,11 @@ def _solve_group(src, lane_p, rows, dst, ok, m):
 
 
 @njit(inline="always", **JIT)
-def _check_group(src, lane_p, rows, ok, m):
+def _check_group(src, lane_p, atan2_k, rows, ok, m):
     """Write the ``ok`` of :func:`_solve_group` alone."""
-    _reach_group(src, lane_p, rows, m)
+    _reach_group(src, lane_p, atan2_k, rows, m)
     for j in range(m):
-        ok[j] = _angles(rows, lane_p, j)[3]
+        ok[j] = _angles(rows, lane_p, atan2_k, j)[3]
 
 
 @njit(inline="always", **JIT)
@@ -163,6 +168,7 @@ def _inverse_groups(feet, p, angles, ok, first, last):
     prefer_vector_width()
     table = _lane_params(p, feet.shape[0], _HALF_ROWS)
     lane_p, rows = table[: p.shape[1]].T, table[p.shape[1]:]
+    atan2_k = opaque(ATAN2_CONSTANTS)
     n = feet.shape[1]
     scratch = _group_scratch(feet)
     dst = angles.reshape(angles.size)
@@ -171,8 +177,8 @@ def _inverse_groups(feet, p, angles, ok, first, last):
         k0 = group * LANES
         count = min(LANES, feet.shape[0] - k0)
         f0 = k0 * n
-        _solve_group(_group(feet, k0, count, scratch), lane_p, rows, dst[3 * f0:], good[f0:],
-                     count * n)
+        _solve_group(_group(feet, k0, count, scratch), lane_p, atan2_k, rows, dst[3 * f0:],
+                     good[f0:], count * n)
 
 
 @njit(inline="always", **JIT)
@@ -180,13 +186,15 @@ def _workspace_groups(feet, p, ok, first, last):
     prefer_vector_width()
     table = _lane_params(p, feet.shape[0], _HALF_ROWS)
     lane_p, rows = table[: p.shape[1]].T, table[p.shape[1]:]
+    atan2_k = opaque(ATAN2_CONSTANTS)
     n = feet.shape[1]
     scratch = _group_scratch(feet)
     good = ok.reshape(ok.size)
     for group in range(first, last):
         k0 = group * LANES
         count = min(LANES, feet.shape[0] - k0)
-        _check_group(_group(feet, k0, count, scratch), lane_p, rows, good[k0 * n:], count * n)
+        _check_group(_group(feet, k0, count, scratch), lane_p, atan2_k, rows, good[k0 * n:],
+                     count * n)
 
 
 @njit(inline="always", **JIT)

@@ -21,7 +21,7 @@ from ._params import (
     PARAM_LIMITS,
     PARAM_SIN,
 )
-from ._vmath import SINCOS_MAX_ARG, atan2, sincos
+from ._vmath import ATAN2_CONSTANTS, SINCOS_MAX_ARG, atan2_with, sincos
 
 _PI_4 = 0.25 * math.pi
 _3PI_4 = 0.75 * math.pi
@@ -82,12 +82,14 @@ def solve_leg(px, py, pz, k):
     between the atan2s was measured slower: the loop is bound by its other
     arithmetic, not by the divider.
     """
-    theta, sin_both, cos_alpha, re, im, guess, reach = solve_leg_reach(px, py, pz, k)
-    return solve_leg_angles(theta, sin_both, cos_alpha, re, im, guess, reach, k)
+    theta, sin_both, cos_alpha, re, im, guess, reach = solve_leg_reach(px, py, pz, k,
+                                                                       ATAN2_CONSTANTS)
+    return solve_leg_angles(theta, sin_both, cos_alpha, re, im, guess, reach, k,
+                            ATAN2_CONSTANTS)
 
 
 @njit(inline="always", **JIT)
-def solve_leg_reach(px, py, pz, k):
+def solve_leg_reach(px, py, pz, k, atan2_k):
     """First half of :func:`solve_leg`: eq. 1, the reach and the atan2 arguments.
 
     Returns ``theta``, the sine (times 2BC) and cosine of ``alpha``, the real
@@ -102,7 +104,7 @@ def solve_leg_reach(px, py, pz, k):
     # body frame -> leg frame (eq. 13 with -gamma)
     x = cg * dx + sg * dy
     y = cg * dy - sg * dx
-    theta = atan2(x, y)  # eq. 1
+    theta = atan2_with(x, y, atan2_k)  # eq. 1
     ex = math.sqrt(x * x + y * y) - a  # eqs. 2, 5-7, signed
     ey = hz - float(pz)
     d2 = ex * ex + ey * ey
@@ -123,10 +125,10 @@ def solve_leg_reach(px, py, pz, k):
 
 
 @njit(inline="always", **JIT)
-def solve_leg_angles(theta, sin_both, cos_alpha, re, im, guess, reach, k):
+def solve_leg_angles(theta, sin_both, cos_alpha, re, im, guess, reach, k, atan2_k):
     """Second half of :func:`solve_leg`: eqs. 4, 10-12 and the joint limits."""
-    alpha = atan2(sin_both, cos_alpha)  # eq. 4
-    c_plus_e = atan2(im, re)
+    alpha = atan2_with(sin_both, cos_alpha, atan2_k)  # eq. 4
+    c_plus_e = atan2_with(im, re, atan2_k)
     c_plus_e += _2PI if guess - c_plus_e > math.pi else 0.0
     c_plus_e -= _2PI if guess - c_plus_e < -math.pi else 0.0
     phi = _3PI_2 - c_plus_e  # eq. 12

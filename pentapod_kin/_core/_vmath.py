@@ -101,6 +101,11 @@ def _fmuladd(typingctx, a, b, c):
     return sig, codegen
 
 
+#: The constants of :func:`atan2`, in the order :func:`atan2_with` takes them.
+ATAN2_CONSTANTS = (_AT0, _AT1, _AT2, _AT3, _AT4, _AT5, _AT6, _AT7, _AT8, _AT9, _AT10,
+                   _TAN_PI_8, _PI_4, _PI_2, _PI)
+
+
 @njit(inline="always", **JIT)
 def atan2(y, x):
     """``math.atan2(y, x)`` within 2 ulp; NaN for NaN or two infinite arguments.
@@ -110,24 +115,35 @@ def atan2(y, x):
     polynomial only sees ``|t| <= tan(pi/8)``. Quadrant and sign follow by
     selects, signed zeros as libm.
     """
+    return atan2_with(y, x, ATAN2_CONSTANTS)
+
+
+@njit(inline="always", **JIT)
+def atan2_with(y, x, k):
+    """:func:`atan2` with its constants ``k`` (:data:`ATAN2_CONSTANTS`) passed in.
+
+    As :func:`sincos_with`: a loop that passes :func:`opaque` of them reads
+    them from registers or the stack, not from the constant pool each time.
+    """
+    at0, at1, at2, at3, at4, at5, at6, at7, at8, at9, at10, tan_pi_8, pi_4, pi_2, pi = k
     ax = abs(x)
     ay = abs(y)
     swap = ay > ax
     hi = ay if swap else ax
     lo = ax if swap else ay
-    big = lo > _TAN_PI_8 * hi
+    big = lo > tan_pi_8 * hi
     num = lo - hi if big else lo
     den = lo + hi if big else hi
     # atan2(+-0, +-0): 0 / 1 keeps the libm answers 0 and pi below
     t = num / (1.0 if hi == 0.0 else den)
     z = t * t
     w = z * z
-    odd = z * fma(w, fma(w, fma(w, fma(w, fma(w, _AT10, _AT8), _AT6), _AT4), _AT2), _AT0)
-    even = w * fma(w, fma(w, fma(w, fma(w, _AT9, _AT7), _AT5), _AT3), _AT1)
+    odd = z * fma(w, fma(w, fma(w, fma(w, fma(w, at10, at8), at6), at4), at2), at0)
+    even = w * fma(w, fma(w, fma(w, fma(w, at9, at7), at5), at3), at1)
     a = fma(-t, odd + even, t)
-    a = a + _PI_4 if big else a
-    a = _PI_2 - a if swap else a
-    a = _PI - a if math.copysign(1.0, x) < 0.0 else a
+    a = a + pi_4 if big else a
+    a = pi_2 - a if swap else a
+    a = pi - a if math.copysign(1.0, x) < 0.0 else a
     return math.copysign(a, y)
 
 
