@@ -96,7 +96,8 @@ def solve_leg_reach(px, py, pz, k, atan2_k):
     and imaginary parts of the complex product whose argument is ``c + e``,
     the quadrant guess that unwraps it, and whether the foot is in reach. The
     batch kernels run the halves as two loops (a shorter loop body keeps more
-    iterations in flight).
+    iterations in flight). ``atan2_k`` is :data:`._vmath.ATAN2_CONSTANTS`, or
+    :func:`._vmath.opaque` of them in a loop.
     """
     hx, hy, hz, cg, sg, a, bc_sum, bc_diff, bmc2, bpc2, lim_cos_alpha, lim_cos_c2 = k[:12]
     dx = float(px) - hx
@@ -126,7 +127,10 @@ def solve_leg_reach(px, py, pz, k, atan2_k):
 
 @njit(inline="always", **JIT)
 def solve_leg_angles(theta, sin_both, cos_alpha, re, im, guess, reach, k, atan2_k):
-    """Second half of :func:`solve_leg`: eqs. 4, 10-12 and the joint limits."""
+    """Second half of :func:`solve_leg`: eqs. 4, 10-12 and the joint limits.
+
+    ``atan2_k`` is as for :func:`solve_leg_reach`.
+    """
     alpha = atan2_with(sin_both, cos_alpha, atan2_k)  # eq. 4
     c_plus_e = atan2_with(im, re, atan2_k)
     c_plus_e += _2PI if guess - c_plus_e > math.pi else 0.0
