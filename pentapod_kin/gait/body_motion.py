@@ -24,7 +24,7 @@ from numpy.typing import NDArray
 
 from .._core._boundary import solve_foot
 from .._core._config import JIT
-from .._core._frames import integrate, rotation_rows, to_body
+from .._core._frames import integrate, rotation_rows, to_body, to_world
 from .._core._params import N_PARAMS
 from .posing import set_offset
 from .stability import due_margins, landed_feet, margin
@@ -105,11 +105,10 @@ def com(p: _F, pose: _F, r: _Rows, offset: _F, step: _F, com_body: _F) -> tuple[
     tx, ty, tz = com_body[0], com_body[1], com_body[2]
     if p.shape[1] > N_PARAMS:
         o = rotation_rows(offset[3] + step[3], offset[4] + step[4], offset[5] + step[5])
-        tx, ty, tz = (offset[0] + step[0] + o[0] * tx + o[1] * ty + o[2] * tz,
-                      offset[1] + step[1] + o[3] * tx + o[4] * ty + o[5] * tz,
-                      offset[2] + step[2] + o[6] * tx + o[7] * ty + o[8] * tz)
-    return (pose[0] + r[0] * tx + r[1] * ty + r[2] * tz,
-            pose[1] + r[3] * tx + r[4] * ty + r[5] * tz)
+        tx, ty, tz = to_world(o, (offset[0] + step[0], offset[1] + step[1], offset[2] + step[2]),
+                              tx, ty, tz)
+    x, y, _ = to_world(r, pose, tx, ty, tz)
+    return x, y
 
 
 @njit(**JIT)

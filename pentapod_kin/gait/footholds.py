@@ -63,10 +63,20 @@ def liftable(p: NDArray[np.float64], leg: int, points: NDArray[np.float64], lift
     return out
 
 
-@njit(inline="always", **JIT)
-def foot_velocity(vx: float, vy: float, wz: float, x: float, y: float) -> tuple[float, float]:
+def stance_foot_velocity(vx: float, vy: float, wz: float, x: float,
+                         y: float) -> tuple[float, float]:
     """Velocity (body frame) of a stance foot at ``(x, y)`` under the twist ``(vx, vy, wz)``."""
     return -vx + wz * y, -vy - wz * x
+
+
+#: :func:`stance_foot_velocity` compiled, for the kernels (inlined into each).
+foot_velocity = njit(inline="always", **JIT)(stance_foot_velocity)
+
+
+@njit(inline="always", **JIT)
+def stance_time(half: float, x: float, y: float, vx: float, vy: float, wz: float) -> float:
+    """Seconds of a stance ``2 half`` long whose rear end is at ``(x, y)`` under the twist."""
+    return 2.0 * half / max(np.hypot(*foot_velocity(vx, vy, wz, x, y)), STILL)
 
 
 @njit(**JIT)
@@ -164,8 +174,7 @@ def best_duty(halves: NDArray[np.float64], touch: NDArray[np.float64],
     for i in range(halves.size):
         if not (halves[i] > 0.0 and swing[i] > 0.0 and level[i]):
             continue
-        speed = max(np.hypot(*foot_velocity(vx, vy, wz, touch[i, 0], touch[i, 1])), STILL)
-        stance = 2.0 * halves[i] / speed
+        stance = stance_time(halves[i], touch[i, 0], touch[i, 1], vx, vy, wz)
         duty = stance / (stance + swing[i])
         if math.isnan(duty):
             return -1
@@ -196,8 +205,8 @@ def best_flat_foothold(p: NDArray[np.float64], leg: int, start: NDArray[np.float
     n = halves.size
     stance = np.empty(n)
     for i in range(n):
-        speed = max(np.hypot(*foot_velocity(vx, vy, wz, touch[i, 0], touch[i, 1])), STILL)
-        stance[i] = 2.0 * halves[i] / speed if halves[i] > 0.0 else -1.0
+        stance[i] = (stance_time(halves[i], touch[i, 0], touch[i, 1], vx, vy, wz)
+                     if halves[i] > 0.0 else -1.0)
     theta, phi, alpha, ok = solve_foot(start[0], start[1], start[2], p, leg)
     if not ok:  # every path starts outside the workspace
         return -1
@@ -322,8 +331,9 @@ class Footholds:
         p = self.params
         neutral = self.neutral(walk, leg)
         ground = neutral[2]
-        vx, vy, wz = command.tolist()  # Python floats: no small-array arithmetic
-        mx, my = -vx + wz * float(neutral[1]), -vy - wz * float(neutral[0])  # foot_velocity
+        # in Python floats, uncompiled: no small-array arithmetic, no dispatch
+        vx, vy, wz = command.tolist()
+        mx, my = stance_foot_velocity(vx, vy, wz, float(neutral[0]), float(neutral[1]))
         speed = math.hypot(mx, my)
         if speed <= STILL:
             return neutral
@@ -339,14 +349,13 @@ class Footholds:
         # each chord's full centred stance, and a shorter one nearer its centre
         touch, halves, swing = np.empty((2 * k, 3)), self._halves, self._swing
         foothold_candidates(half, bases, along, ground, p.short_stance, touch, halves)
-        if not self.ground.flat:
-            touch = self.ground.body(walk.pose, touch)
         start, speed = walk.swing_start(leg), self.robot.servo_speed
         if self.ground.flat:
             best = best_flat_foothold(walk.leg_params, leg, start, halves, touch, command,
                                       p.lift_height, speed, p.min_swing_time,
                                       p.swing_samples, p.rise_fraction)
         else:
+            touch = self.ground.body(walk.pose, touch)
             swing_times(walk.leg_params, leg, start, touch, p.lift_height, speed,
                         p.min_swing_time, p.swing_samples, p.rise_fraction, swing)
             best = best_duty(halves, touch, swing, self._level(walk, touch, swing), command)

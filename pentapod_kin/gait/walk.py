@@ -14,7 +14,7 @@ from numba import njit
 from numpy.typing import NDArray
 
 from .._core._config import JIT
-from .._core._frames import rotation_rows
+from .._core._frames import rotation_rows, to_world
 from ..frames import pose_to_body
 
 __all__ = ["BODY_ORIGIN", "Walk", "all_down", "com_world"]
@@ -41,13 +41,10 @@ def com_world(pose: NDArray[np.float64], offset: NDArray[np.float64],
     One call, not the few small NumPy products it is: the crawl asks for it
     several times a tick.
     """
-    o = rotation_rows(offset[3], offset[4], offset[5])
-    bx = offset[0] + o[0] * com_body[0] + o[1] * com_body[1] + o[2] * com_body[2]
-    by = offset[1] + o[3] * com_body[0] + o[4] * com_body[1] + o[5] * com_body[2]
-    bz = offset[2] + o[6] * com_body[0] + o[7] * com_body[1] + o[8] * com_body[2]
-    r = rotation_rows(pose[3], pose[4], pose[5])
-    return (pose[0] + r[0] * bx + r[1] * by + r[2] * bz,
-            pose[1] + r[3] * bx + r[4] * by + r[5] * bz)
+    bx, by, bz = to_world(rotation_rows(offset[3], offset[4], offset[5]), offset, com_body[0],
+                          com_body[1], com_body[2])
+    x, y, _ = to_world(rotation_rows(pose[3], pose[4], pose[5]), pose, bx, by, bz)
+    return x, y
 
 
 class Walk:
