@@ -38,6 +38,7 @@ from .body_motion import acceleration_scale, body_kernel
 from .crawl import Crawl
 from .footholds import Footholds
 from .ground import Ground
+from .inputs import as_command, as_pose
 from .params import GaitParams, ResolvedGaitParams
 from .posing import Posing
 from .stability import margin
@@ -65,34 +66,6 @@ OPTIONS = ("min_margin", "lift_height", "foothold_margin", "lookahead", "min_swi
 
 #: A start pose within this of the standing pose (m, rad) needs no settling.
 _SETTLED = 1e-9
-
-
-def as_command(command: Any) -> np.ndarray:
-    """``command`` as a finite float64 ``(3,)`` array, else ValueError naming it."""
-    if (type(command) is tuple and len(command) == 3 and all(type(v) is float for v in command)
-            and all(map(math.isfinite, command))):
-        return np.array(command)  # a joystick's tuple each tick: the checks below, faster
-    try:
-        c = np.asarray(command, dtype=np.float64)
-    except (TypeError, ValueError) as exc:
-        raise ValueError(f"command must be (vx, vy, wz) real numbers, got {command!r:.80}") from exc
-    if c.shape != (3,):
-        raise ValueError(f"command must have shape (3,) = (vx, vy, wz), got shape {c.shape}")
-    if not np.isfinite(c).all():
-        raise ValueError(f"command must be finite, got {c.tolist()}")
-    return c
-
-
-def _as_pose(value: Any, name: str) -> np.ndarray:
-    try:
-        pose = np.array(value, dtype=np.float64)
-    except (TypeError, ValueError) as exc:
-        raise ValueError(f"{name} must be (x, y, z, roll, pitch, yaw) real numbers, got "
-                         f"{value!r:.80}") from exc
-    if pose.shape != (6,) or not np.isfinite(pose).all():
-        raise ValueError(f"{name} must be 6 finite numbers (x, y, z, roll, pitch, yaw), got "
-                         f"{value!r:.80}")
-    return pose
 
 
 def _as_params(robot: Robot, params: Any, disabled: tuple[int, ...],
@@ -231,7 +204,7 @@ command_timeout, touchdown_speed : optional
                     w.pose[2:5] = self._stance()
                 w.feet = ground.world(w.pose, w.neutral)
             return not ground.flat
-        w.pose = _as_pose(start_pose, "start_pose")
+        w.pose = as_pose(start_pose, "start_pose")
         if start_feet is None:
             w.feet = ground.world(w.pose, w.neutral)
         else:

@@ -1,0 +1,43 @@
+"""The planner's checks of what it is given each call: a command, a pose.
+
+Each returns the value as a float64 array, or raises ``ValueError`` with one
+line naming what was received.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Any
+
+import numpy as np
+
+__all__ = ["as_command", "as_pose"]
+
+
+def as_command(command: Any) -> np.ndarray:
+    """``command`` as a finite float64 ``(3,)`` array, else ValueError naming it."""
+    if (type(command) is tuple and len(command) == 3 and all(type(v) is float for v in command)
+            and all(map(math.isfinite, command))):
+        return np.array(command)  # a joystick's tuple each tick: the checks below, faster
+    try:
+        c = np.asarray(command, dtype=np.float64)
+    except (TypeError, ValueError) as exc:
+        raise ValueError(f"command must be (vx, vy, wz) real numbers, got {command!r:.80}") from exc
+    if c.shape != (3,):
+        raise ValueError(f"command must have shape (3,) = (vx, vy, wz), got shape {c.shape}")
+    if not np.isfinite(c).all():
+        raise ValueError(f"command must be finite, got {c.tolist()}")
+    return c
+
+
+def as_pose(value: Any, name: str) -> np.ndarray:
+    """``value`` as a finite float64 ``(6,)`` body pose, else ValueError naming ``name``."""
+    try:
+        pose = np.array(value, dtype=np.float64)
+    except (TypeError, ValueError) as exc:
+        raise ValueError(f"{name} must be (x, y, z, roll, pitch, yaw) real numbers, got "
+                         f"{value!r:.80}") from exc
+    if pose.shape != (6,) or not np.isfinite(pose).all():
+        raise ValueError(f"{name} must be 6 finite numbers (x, y, z, roll, pitch, yaw), got "
+                         f"{value!r:.80}")
+    return pose
