@@ -4,22 +4,19 @@ import math
 
 import numpy as np
 import pytest
-from hypothesis import given, settings
+from hypothesis import example, given, settings
 from hypothesis import strategies as st
 
 import pentapod_kin as pk
 from pentapod_kin.gait import GaitParams, Planner, simulate
 from pentapod_kin.gait.posing import compose
 
-from . import test_gait
 from .reference import rotation
 from .test_gait import check_trajectory
 
 ROBOT = pk.Robot()
 DT = 0.01
 PARAMS = GaitParams().for_robot(ROBOT)
-#: Touchdown slope allowed while posing at random (see the test that uses it).
-POSED_TOUCHDOWN_SLOPE = 0.15
 
 
 def walk_posed(commands, poses, **options):
@@ -89,6 +86,7 @@ def test_an_offset_out_of_reach_is_clipped_where_the_workspace_ends():
 
 @settings(max_examples=8, deadline=None)
 @given(seed=st.integers(0, 2**32 - 1))
+@example(seed=199)
 def test_posing_while_walking_keeps_every_gait_invariant(seed):
     rng = np.random.default_rng(seed)
     segments, length = 4, 100
@@ -96,16 +94,10 @@ def test_posing_while_walking_keeps_every_gait_invariant(seed):
                          length, axis=0)
     offsets = rng.uniform([-0.02, -0.02, -0.03, -0.12, -0.12, -0.2],
                           [0.02, 0.02, 0.02, 0.12, 0.12, 0.2], (segments, 6))
-    # Known deviation: where a posed leg's servos cannot keep its swing over the
-    # touchdown point, the foot is lowered onto it along a slope of up to about
-    # 0.11 (seed 1683: 54 um sideways over 0.49 mm down in the last tick) where
-    # the unposed gait keeps 0.1; every other invariant is checked as is.
-    saved = test_gait.TOUCHDOWN_SLOPE
-    test_gait.TOUCHDOWN_SLOPE = POSED_TOUCHDOWN_SLOPE
-    try:
-        traj = walk_posed(commands, np.repeat(offsets, length, axis=0))
-    finally:
-        test_gait.TOUCHDOWN_SLOPE = saved
+    # seed 199 once landed a foot along a slope of 1.26: the posing had moved
+    # the point above its target out of reach, so the swing came down at it
+    # sideways (the body kernel now keeps that way down as it keeps the rest)
+    traj = walk_posed(commands, np.repeat(offsets, length, axis=0))
     step = np.abs(np.diff(traj.pose_offset, axis=0))
     assert (step[:, :3] <= PARAMS.pose_speed * DT + 1e-12).all()
     assert (step[:, 3:] <= PARAMS.pose_rate * DT + 1e-12).all()

@@ -82,16 +82,21 @@ def _held_stays(p: _F, leg: int, r: _Rows, new_pose: _F, feet: _F, held_world: _
 
 
 @njit(**JIT)
-def _swing_way(p: _F, leg: int, swing_body: _F, target_body: _F) -> bool:
-    """Whether a swing foot's straight way to its target (the swing kernel's fallback) is in reach.
+def _swing_way(p: _F, leg: int, swing_body: _F, target_body: _F, lift: float) -> bool:
+    """Whether a swing foot's ways to its target are in reach.
 
-    Sampled every :data:`_WAY_SAMPLES` th of the way, the target included.
+    Straight there (the swing kernel's fallback), and straight down onto it
+    from ``lift`` above (the path's lowering: a posed body that moved that out
+    of reach would have the foot land sideways, scuffing), each sampled every
+    :data:`_WAY_SAMPLES` th of the way, the target included.
     """
     x, y, z = swing_body[leg, 0], swing_body[leg, 1], swing_body[leg, 2]
-    dx, dy, dz = target_body[leg, 0] - x, target_body[leg, 1] - y, target_body[leg, 2] - z
+    tx, ty, tz = target_body[leg, 0], target_body[leg, 1], target_body[leg, 2]
+    dx, dy, dz = tx - x, ty - y, tz - z
     for i in range(1, _WAY_SAMPLES + 1):
         g = i / _WAY_SAMPLES
-        if not solve_foot(x + g * dx, y + g * dy, z + g * dz, p, leg)[3]:
+        if not (solve_foot(x + g * dx, y + g * dy, z + g * dz, p, leg)[3]
+                and solve_foot(tx, ty, tz + (1.0 - g) * lift, p, leg)[3]):
             return False
     return True
 
@@ -142,7 +147,7 @@ def feasible(p: _F, pose: _F, twist: _F, settle: _F, offset: _F, step: _F, scale
             if posed and active[leg] and not (
                     solve_within(p, leg, swing_body[leg, 0], swing_body[leg, 1],
                                  swing_body[leg, 2], prev, max_step, angles)
-                    and (not kept[leg] or _swing_way(p, leg, swing_body, target_body))):
+                    and (not kept[leg] or _swing_way(p, leg, swing_body, target_body, lift))):
                 return False
             angles[leg, 0] = prev[leg, 0]
             angles[leg, 1] = prev[leg, 1]
@@ -199,8 +204,9 @@ def body_kernel(p: _F, pose: _F, twist: _F, settle: _F, offset: _F, step: _F, dt
     able to reach that point ``held_world`` and to stay where it is in the
     world within ``max_step``. A limit already broken may not get worse.
     Swing feet are carried by the body (posed, each swing foot ``swing_body``
-    must stay within ``max_step`` of its angles and, if its straight way to
-    its target is in reach, keep it so).
+    must stay within ``max_step`` of its angles and, if its ways to its target
+    are in reach, straight there and down onto it from ``lift`` above, keep
+    them so).
     Writes the pose reached and the joint angles there. Scale 0 (standing)
     always works when the previous tick was feasible.
     """
@@ -208,7 +214,7 @@ def body_kernel(p: _F, pose: _F, twist: _F, settle: _F, offset: _F, step: _F, dt
     landed = np.empty((n, 3))
     margins = np.empty(n)
     # the limits a leg keeps if it keeps them now: a stance foot liftable, a
-    # posed swing foot with a way on to its target
+    # posed swing foot with its ways on to its target
     kept = np.empty(n, dtype=np.bool_)
     posed = p.shape[1] > N_PARAMS
     r = rotation_rows(pose[3], pose[4], pose[5])
@@ -216,7 +222,7 @@ def body_kernel(p: _F, pose: _F, twist: _F, settle: _F, offset: _F, step: _F, dt
         bx, by, bz = to_body(r, pose, feet[leg, 0], feet[leg, 1], feet[leg, 2] + lift)
         kept[leg] = stance[leg] and solve_foot(bx, by, bz, p, leg)[3]
         if posed and not stance[leg] and active[leg]:
-            kept[leg] = _swing_way(p, leg, swing_body, target_body)
+            kept[leg] = _swing_way(p, leg, swing_body, target_body, lift)
         if held[leg]:
             bx, by, bz = to_body(r, pose, held_world[leg, 0], held_world[leg, 1],
                                  held_world[leg, 2])
