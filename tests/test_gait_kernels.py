@@ -121,8 +121,9 @@ def test_the_bounded_foothold_search_finds_the_full_searchs_foothold(k, leg, com
     swing_times(*args, touch, *timing, swing)
     want = best_duty(halves, touch, swing, np.ones(touch.shape[0], dtype=bool),
                      np.array(command))
-    got = best_flat_foothold(*args, halves, touch, np.array(command), *timing)
+    got, seconds = best_flat_foothold(*args, halves, touch, np.array(command), *timing)
     assert got == want
+    assert seconds == (swing[want] if want >= 0 else -1.0)
 
 
 @given(seed=st.integers(0, 2**32 - 1), rise=st.sampled_from([0.15, 0.2, 0.5]))

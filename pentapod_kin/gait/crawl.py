@@ -21,7 +21,7 @@ from .._core._config import JIT
 from .._core._frames import rotation_rows, to_body
 from ..robot import Robot
 from .centre_of_mass import MassPoints
-from .footholds import STILL, Footholds, liftable
+from .footholds import STILL, ChordRule, Footholds, liftable
 from .params import ResolvedGaitParams
 from .stability import landed_feet, margin, nearest_inside
 from .stepping import Stepping
@@ -133,9 +133,10 @@ class Crawl(Stepping):
         p = self.params
         return p.min_margin + p.lift_margin_buffer + p.sway_margin
 
-    def chord_rule(self, half: np.ndarray, offsets: np.ndarray) -> np.ndarray:
-        """Keep the centred chord only, at most ``crawl_half_stride`` each side: equal steps."""
-        return np.where(offsets == 0.0, np.minimum(half, self.params.crawl_half_stride), -1.0)
+    @property
+    def chord_rule(self) -> ChordRule:
+        """The centred chord only, at most ``crawl_half_stride`` each side: equal steps."""
+        return ChordRule(centred_only=True, max_half=self.params.crawl_half_stride)
 
     def prepare(self, walk: Walk) -> None:
         """Spread the working legs' neutral feet and check that a stable crawl exists.

@@ -14,7 +14,7 @@
 from __future__ import annotations
 
 import math
-from collections.abc import Callable
+from typing import NamedTuple
 
 import numpy as np
 from numba import njit
@@ -36,9 +36,32 @@ __all__ = ["Footholds", "liftable"]
 #: Foot speeds below this (m/s) count as standing still for the look-ahead.
 STILL = 1e-9
 
-#: A chord rule: (the half-stance each chord allows, the chords' offsets across
-#: the band) -> the half-stance to use (the crawl keeps only the centred chord).
-ChordRule = Callable[[np.ndarray, np.ndarray], np.ndarray]
+class ChordRule(NamedTuple):
+    """How long a stance each chord of a foothold band may take, of what it allows.
+
+    The free gait takes all of it on every chord; the crawl only the centred
+    chord's (``centred_only``), at most ``max_half`` each side.
+    """
+
+    centred_only: bool
+    max_half: float
+
+
+@njit(**JIT)
+def apply_chord_rule(half: NDArray[np.float64], offsets: NDArray[np.float64],
+                     centred_only: bool, max_half: float) -> bool:
+    """Apply a :class:`ChordRule` to the half-stances ``half`` in place; True if any is > 0.
+
+    A chord the rule leaves out gets -1; NaN stays NaN.
+    """
+    usable = False
+    for i in range(half.size):
+        if centred_only and offsets[i] != 0.0:
+            half[i] = -1.0
+        elif half[i] > max_half:
+            half[i] = max_half
+        usable |= half[i] > 0.0
+    return usable
 
 
 @njit(**JIT)
@@ -192,10 +215,11 @@ _BOUND_SLACK = 1e-9
 def best_flat_foothold(p: NDArray[np.float64], leg: int, start: NDArray[np.float64],
                        halves: NDArray[np.float64], touch: NDArray[np.float64],
                        command: NDArray[np.float64], lift: float, servo_speed: float,
-                       min_time: float, samples: int, rise: float) -> int:
+                       min_time: float, samples: int, rise: float) -> tuple[int, float]:
     """:func:`best_duty` of :func:`~.swing.swing_times` from ``start``, on level ground.
 
-    The same index, timing few swings in full: candidates are taken longest
+    Returns the index and that swing's time (``-1, -1.0`` if none is fit).
+    The same index and time, timing few swings in full: candidates are taken longest
     stance first; one whose duty factor cannot beat the best so far even
     with the shortest swing ends the search; the joint changes between five
     of the path's samples (rise, middle, descent) bound a swing's time from
@@ -209,10 +233,10 @@ def best_flat_foothold(p: NDArray[np.float64], leg: int, start: NDArray[np.float
                      if halves[i] > 0.0 else -1.0)
     theta, phi, alpha, ok = solve_foot(start[0], start[1], start[2], p, leg)
     if not ok:  # every path starts outside the workspace
-        return -1
+        return -1, -1.0
     marks = (int(math.ceil(rise * samples)), samples // 2,
              int(math.floor((1.0 - rise) * samples)), samples)
-    best, best_duty = -1, -math.inf
+    best, best_duty, best_time = -1, -math.inf, -1.0
     for i in np.argsort(-stance, kind="mergesort"):
         s = stance[i]
         if not s > 0.0 or s / (s + min_time) < best_duty:
@@ -233,10 +257,35 @@ def best_flat_foothold(p: NDArray[np.float64], leg: int, start: NDArray[np.float
         total = path_angle(p, leg, start, touch[i], lift, samples, rise, budget)
         if not 0.0 <= total < math.inf:
             continue
-        duty = s / (s + max(total / servo_speed, min_time))
+        seconds = max(total / servo_speed, min_time)
+        duty = s / (s + seconds)
         if duty > best_duty or (duty == best_duty and i < best):
-            best, best_duty = i, duty
-    return best
+            best, best_duty, best_time = i, duty, seconds
+    return best, best_time
+
+
+@njit(**JIT)
+def flat_foothold(p: NDArray[np.float64], q: NDArray[np.float64], leg: int,
+                  neutral: NDArray[np.float64], along: NDArray[np.float64],
+                  offsets: NDArray[np.float64], centred_only: bool, max_half: float,
+                  span: float, lift: float, step: float, tol: float, foothold_margin: float,
+                  short: float, start: NDArray[np.float64], command: NDArray[np.float64],
+                  servo_speed: float, min_time: float, samples: int, rise: float,
+                  bases: NDArray[np.float64], half: NDArray[np.float64],
+                  touch: NDArray[np.float64], halves: NDArray[np.float64]) -> tuple[int, float]:
+    """:meth:`Footholds.choose`'s search on level ground, in one call.
+
+    :func:`chord_halves`, the rule, :func:`foothold_candidates` (into
+    ``touch``) and :func:`best_flat_foothold`: the index of the foothold in
+    ``touch`` and its swing time, or ``-1, -1.0`` if none is fit.
+    """
+    chord_halves(p, q, leg, neutral, along, offsets, span, lift, step, tol, foothold_margin,
+                 bases, half)
+    if not apply_chord_rule(half, offsets, centred_only, max_half):
+        return -1, -1.0
+    foothold_candidates(half, bases, along, neutral[2], short, touch, halves)
+    return best_flat_foothold(p, leg, start, halves, touch, command, lift, servo_speed,
+                              min_time, samples, rise)
 
 
 class Footholds:
@@ -248,6 +297,7 @@ class Footholds:
         # foothold search buffers: chords, then twice as many candidates
         self._bases = np.empty((params.chord_count, 2))
         self._half = np.empty(params.chord_count)
+        self._touch = np.empty((2 * params.chord_count, 3))
         self._halves = np.empty(2 * params.chord_count)
         self._swing = np.empty(2 * params.chord_count)
         self._support_points: list[np.ndarray] = []
@@ -316,7 +366,7 @@ class Footholds:
         return self.ground.level(self.ground.predict(walk.pose, walk.command, touch, lowering))
 
     def choose(self, walk: Walk, leg: int, command: np.ndarray,
-               rule: ChordRule) -> np.ndarray:
+               rule: ChordRule) -> tuple[np.ndarray, float | None]:
         """Body-frame foothold giving the longest next stance under ``command``.
 
         Chords of the workspace (at ground and at swing height, less the
@@ -326,40 +376,41 @@ class Footholds:
         shorter), so that the feet stay spread around the body on average; the
         foothold is the rear end of the stance with the largest duty factor.
         ``rule`` gives the half-stance to use on each chord from the one it
-        allows.
+        allows. Also returns the swing's time to it at ``lift_height`` where
+        the search timed it (level ground), else None.
         """
         p = self.params
         neutral = self.neutral(walk, leg)
-        ground = neutral[2]
         # in Python floats, uncompiled: no small-array arithmetic, no dispatch
         vx, vy, wz = command.tolist()
         mx, my = stance_foot_velocity(vx, vy, wz, float(neutral[0]), float(neutral[1]))
         speed = math.hypot(mx, my)
         if speed <= STILL:
-            return neutral
+            return neutral, None
         along = np.array([mx / speed, my / speed])
-        k = self._offsets.size
-        bases, half = self._bases, self._half
+        bases, half, touch, halves = self._bases, self._half, self._touch, self._halves
+        start = walk.swing_start(leg)
+        if self.ground.flat:
+            best, seconds = flat_foothold(
+                walk.leg_params, self.robot._boundary_params, leg, neutral, along,
+                self._offsets, rule.centred_only, rule.max_half, p.chord_span, p.lift_height,
+                p.lookahead_step, p.lookahead_tolerance, p.foothold_margin, p.short_stance,
+                start, command, self.robot.servo_speed, p.min_swing_time, p.swing_samples,
+                p.rise_fraction, bases, half, touch, halves)
+            return (touch[best].copy(), seconds) if best >= 0 else (neutral, None)
         chord_halves(walk.leg_params, self.robot._boundary_params, leg, neutral, along,
                      self._offsets, p.chord_span, p.lift_height, p.lookahead_step,
                      p.lookahead_tolerance, p.foothold_margin, bases, half)
-        half = rule(half, self._offsets)
-        if not (half > 0).any():
-            return neutral
+        if not apply_chord_rule(half, self._offsets, rule.centred_only, rule.max_half):
+            return neutral, None
         # each chord's full centred stance, and a shorter one nearer its centre
-        touch, halves, swing = np.empty((2 * k, 3)), self._halves, self._swing
-        foothold_candidates(half, bases, along, ground, p.short_stance, touch, halves)
-        start, speed = walk.swing_start(leg), self.robot.servo_speed
-        if self.ground.flat:
-            best = best_flat_foothold(walk.leg_params, leg, start, halves, touch, command,
-                                      p.lift_height, speed, p.min_swing_time,
-                                      p.swing_samples, p.rise_fraction)
-        else:
-            touch = self.ground.body(walk.pose, touch)
-            swing_times(walk.leg_params, leg, start, touch, p.lift_height, speed,
-                        p.min_swing_time, p.swing_samples, p.rise_fraction, swing)
-            best = best_duty(halves, touch, swing, self._level(walk, touch, swing), command)
-        return touch[best] if best >= 0 else neutral
+        foothold_candidates(half, bases, along, neutral[2], p.short_stance, touch, halves)
+        touch = self.ground.body(walk.pose, touch)
+        swing = self._swing
+        swing_times(walk.leg_params, leg, start, touch, p.lift_height, self.robot.servo_speed,
+                    p.min_swing_time, p.swing_samples, p.rise_fraction, swing)
+        best = best_duty(halves, touch, swing, self._level(walk, touch, swing), command)
+        return (touch[best], None) if best >= 0 else (neutral, None)
 
     def supporting(self, walk: Walk, leg: int, stuck: int) -> np.ndarray | None:
         """Find the foothold for ``leg`` that best lets ``stuck`` lift, or None.
@@ -394,8 +445,10 @@ class Footholds:
     def replan(self, walk: Walk, rule: ChordRule) -> None:
         """Choose new footholds for the swings not yet far along, for a new command."""
         for leg in np.flatnonzero(~walk.contact & walk.active & (walk.phase < 0.5)).tolist():
-            target = self.choose(walk, leg, walk.command, rule)
+            target, seconds = self.choose(walk, leg, walk.command, rule)
             lift = self.clear_lift(walk, leg, target)
-            if self.swing_time(walk, leg, target, lift) >= 0:
+            if seconds is None:
+                seconds = self.swing_time(walk, leg, target, lift)
+            if seconds >= 0:
                 walk.target_body[leg] = target
                 walk.swing_lift[leg] = lift

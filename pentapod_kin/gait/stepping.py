@@ -9,7 +9,7 @@ legs are disabled. Each tick the planner asks its strategy to
   command plus a sway);
 - :attr:`Stepping.due`: the legs that must stay liftable while the body
   moves (the body kernel keeps their lift possible);
-- :meth:`Stepping.chord_rule`: how long a stance each chord of the workspace
+- :attr:`Stepping.chord_rule`: how long a stance each chord of the workspace
   may give a foothold.
 
 Both share :meth:`Stepping.try_lift`.
@@ -20,13 +20,16 @@ from __future__ import annotations
 import numpy as np
 
 from ..robot import Robot
-from .footholds import Footholds
+from .footholds import ChordRule, Footholds
 from .params import ResolvedGaitParams
 from .stability import margin
 from .swing import start_swing
 from .walk import Walk
 
 __all__ = ["FreeGait", "Stepping", "lift_sequence"]
+
+#: The free gait's chord rule: every chord, as long a stance as it allows.
+_EVERY_CHORD = ChordRule(centred_only=False, max_half=np.inf)
 
 
 def lift_sequence(n_legs: int) -> np.ndarray:
@@ -81,9 +84,10 @@ class Stepping:
         """Body twist to ask for this tick: the command."""
         return command
 
-    def chord_rule(self, half: np.ndarray, offsets: np.ndarray) -> np.ndarray:
-        """Half-stance to use on each chord, given what each allows: all of it."""
-        return half
+    @property
+    def chord_rule(self) -> ChordRule:
+        """Half-stance to use on each chord, of what each allows: all of it."""
+        return _EVERY_CHORD
 
     def try_lift(self, walk: Walk, leg: int, command: np.ndarray, support_for: int | None = None,
                  need: float | None = None) -> bool:
@@ -102,8 +106,10 @@ class Stepping:
         if margin(walk.feet, remaining, *walk.com()) < need:
             return False
         footholds = self.footholds
-        target = (footholds.choose(walk, leg, command, self.chord_rule) if support_for is None
-                  else footholds.supporting(walk, leg, support_for))
+        if support_for is None:
+            target, seconds = footholds.choose(walk, leg, command, self.chord_rule)
+        else:
+            target, seconds = footholds.supporting(walk, leg, support_for), None
         if target is None:  # no supporting foothold (choose always finds one)
             return False
         neutral = footholds.neutral(walk, leg)
@@ -111,9 +117,13 @@ class Stepping:
         for foothold, fraction in ((target, 1.0), (neutral, 1.0), (target, low),
                                    (neutral, low)):
             lift = footholds.clear_lift(walk, leg, foothold, fraction)
-            if footholds.swing_time(walk, leg, foothold, lift) >= 0:
+            # the search's own timing of the first, where it has one
+            if seconds is None:
+                seconds = footholds.swing_time(walk, leg, foothold, lift)
+            if seconds >= 0:
                 target = foothold
                 break
+            seconds = None
         else:
             return False
         self.due[leg] = False
