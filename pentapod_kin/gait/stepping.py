@@ -106,12 +106,14 @@ class Stepping:
         if margin(walk.feet, remaining, *walk.com()) < need:
             return False
         footholds = self.footholds
+        seconds: float | None = None
         if support_for is None:
             target, seconds = footholds.choose(walk, leg, command, self.chord_rule)
         else:
-            target, seconds = footholds.supporting(walk, leg, support_for), None
-        if target is None:  # no supporting foothold (choose always finds one)
-            return False
+            support = footholds.supporting(walk, leg, support_for)
+            if support is None:  # no supporting foothold (choose always finds one)
+                return False
+            target = support
         neutral = footholds.neutral(walk, leg)
         low = self.params.low_lift
         for foothold, fraction in ((target, 1.0), (neutral, 1.0), (target, low),
