@@ -8,6 +8,7 @@ import pentapod_kin as pk
 from pentapod_kin import frames
 from pentapod_kin.gait import Planner, simulate
 from pentapod_kin.gait.footholds import (
+    apply_chord_rule,
     best_duty,
     best_flat_foothold,
     chord_halves,
@@ -65,6 +66,15 @@ def test_chord_halves_match_the_reference(leg, angle, dz):
                                                    P.lift_height, P.foothold_margin)
     np.testing.assert_allclose(bases, want_bases, rtol=0, atol=1e-15)
     np.testing.assert_allclose(half, want_half, rtol=0, atol=ROOM_TOL)
+    # the crawl's rule measures the centred chord only, the same, and no other
+    centred = np.empty(offsets.size)
+    chord_halves(ROBOT._params, ROBOT._boundary_params, leg, neutral, along, offsets,
+                 P.chord_span, P.lift_height, STEP, TOL, P.foothold_margin, bases, centred,
+                 True)
+    np.testing.assert_array_equal(centred, np.where(offsets == 0.0, half, -1.0))
+    rule = half.copy()
+    assert apply_chord_rule(rule, offsets, True, 0.01) == bool(min(half[offsets == 0.0], 0.01) > 0)
+    np.testing.assert_array_equal(rule, np.where(offsets == 0.0, np.minimum(half, 0.01), -1.0))
 
 
 @given(seed=st.integers(0, 2**32 - 1))

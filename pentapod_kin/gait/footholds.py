@@ -139,14 +139,16 @@ def chord_halves(p: NDArray[np.float64], q: NDArray[np.float64], leg: int,
                  neutral: NDArray[np.float64], along: NDArray[np.float64],
                  offsets: NDArray[np.float64], span: float, lift: float, step: float,
                  tol: float, foothold_margin: float, bases: NDArray[np.float64],
-                 half: NDArray[np.float64]) -> None:
+                 half: NDArray[np.float64], centred_only: bool = False) -> None:
     """Half-stance each chord of a foothold band allows, for :meth:`Footholds.choose`.
 
     Chord ``i`` runs along the unit ``along`` through ``bases[i]``, the
     body-frame ``neutral`` point moved ``span * offsets[i]`` across; its
     half-stance is the least boundary distance from the base forwards and
     backwards, at ground height and at ``lift`` above, less
-    ``foothold_margin`` (NaN where a distance is).
+    ``foothold_margin`` (NaN where a distance is). With ``centred_only``
+    (the crawl's :class:`ChordRule`, which keeps no other) only the centred
+    chord is measured, the others get -1.
     """
     ax, ay = along[0], along[1]
     cx, cy = -ay, ax
@@ -156,6 +158,9 @@ def chord_halves(p: NDArray[np.float64], q: NDArray[np.float64], leg: int,
         bx = neutral[0] + shift * cx
         by = neutral[1] + shift * cy
         bases[i, 0], bases[i, 1] = bx, by
+        if centred_only and offsets[i] != 0.0:
+            half[i] = -1.0
+            continue
         room = math.inf
         for height, sign in ((0.0, 1.0), (0.0, -1.0), (lift, 1.0), (lift, -1.0)):
             room = _nan_min(room, room_along(
@@ -280,7 +285,7 @@ def flat_foothold(p: NDArray[np.float64], q: NDArray[np.float64], leg: int,
     ``touch`` and its swing time, or ``-1, -1.0`` if none is fit.
     """
     chord_halves(p, q, leg, neutral, along, offsets, span, lift, step, tol, foothold_margin,
-                 bases, half)
+                 bases, half, centred_only)
     if not apply_chord_rule(half, offsets, centred_only, max_half):
         return -1, -1.0
     foothold_candidates(half, bases, along, neutral[2], short, touch, halves)
@@ -400,7 +405,7 @@ class Footholds:
             return (touch[best].copy(), seconds) if best >= 0 else (neutral, None)
         chord_halves(walk.leg_params, self.robot._boundary_params, leg, neutral, along,
                      self._offsets, p.chord_span, p.lift_height, p.lookahead_step,
-                     p.lookahead_tolerance, p.foothold_margin, bases, half)
+                     p.lookahead_tolerance, p.foothold_margin, bases, half, rule.centred_only)
         if not apply_chord_rule(half, self._offsets, rule.centred_only, rule.max_half):
             return neutral, None
         # each chord's full centred stance, and a shorter one nearer its centre
