@@ -34,6 +34,7 @@ from .._core._params import N_POSED_PARAMS, PARAM_POSE
 from ..frames import pose_rotation
 from ..robot import Robot
 from .footholds import liftable
+from .inputs import as_six
 from .params import ResolvedGaitParams
 
 __all__ = ["Posing", "as_offset", "compose", "set_offset"]
@@ -48,14 +49,7 @@ def as_offset(value: Any, name: str = "pose") -> np.ndarray:
     Six finite numbers ``(dx, dy, dz, roll, pitch, yaw)``, metres and radians,
     with ``|roll|, |pitch| < pi/2`` and ``|yaw| <= pi``.
     """
-    try:
-        o = np.array(value, dtype=np.float64)
-    except (TypeError, ValueError) as exc:
-        raise ValueError(f"{name} must be (dx, dy, dz, roll, pitch, yaw) real numbers, got "
-                         f"{value!r:.80}") from exc
-    if o.shape != (6,) or not np.isfinite(o).all():
-        raise ValueError(f"{name} must be 6 finite numbers (dx, dy, dz, roll, pitch, yaw), got "
-                         f"{value!r:.80}")
+    o = as_six(value, name, "dx, dy, dz, roll, pitch, yaw")
     if np.abs(o[3:5]).max() > MAX_TILT or abs(o[5]) > math.pi:
         raise ValueError(f"{name} must have |roll| and |pitch| below pi/2 and |yaw| at most "
                          f"pi, got {o.tolist()}")
