@@ -4,17 +4,21 @@ The budget is under 1 s for the 6,000 ticks (under 170 us a tick). The
 same walk on rough ground (blocks up to 20 mm: footholds, swing clearance and
 body height from the terrain each tick) and as a crawl with leg 0 disabled
 (sway target and escape search each tick) are timed beside it.
-Baselines in the same run: the inverse kinematics alone for one pose per tick,
+The same 6,000 ticks standing, at a constant 0.15 m/s and under a phone
+joystick's changing command (:func:`conftest.command_at`, as the control-cycle
+benchmark) are timed too, after the baselines, and each printed as a multiple
+of them. Baselines in the same run: the inverse kinematics alone for one pose per tick,
 through the public call (pentapod_kin.inverse) and through the seed-style
 plain-Python per-leg loop (pentapod_kin.baselines.PythonKinematics), so the
 planner's cost reads as a multiple of the IK it must do anyway. Run::
 
     python -m pytest bench/bench_planner.py --benchmark-only -p no:cacheprovider \
-        --benchmark-columns=min,median,mean,rounds
+        --benchmark-columns=min,median,mean,rounds -s
 """
 
 import numpy as np
 import pytest
+from conftest import COMMAND_KINDS, command_at
 
 import pentapod_kin as pk
 from pentapod_kin import terrain
@@ -23,6 +27,15 @@ from pentapod_kin.gait import simulate
 
 TICKS = 6000
 DT = 0.01
+
+#: Best time of each benchmark of this run that ``test_ratios`` compares, seconds.
+_BEST_S: dict[str, float] = {}
+
+
+def _keep(benchmark, name):
+    """Record the benchmark's best round under ``name`` (nothing with --benchmark-disable)."""
+    if benchmark.stats is not None:
+        _BEST_S[name] = benchmark.stats.stats.min
 
 
 def maneuver():
@@ -80,6 +93,7 @@ def test_baseline_inverse_per_tick(benchmark, robot):
 
     benchmark.group = "planner: 6000 ticks"
     benchmark.pedantic(ticks, rounds=5, iterations=1)
+    _keep(benchmark, "inverse")
 
 
 def test_baseline_python_ik_per_tick(benchmark, robot):
@@ -92,3 +106,21 @@ def test_baseline_python_ik_per_tick(benchmark, robot):
 
     benchmark.group = "planner: 6000 ticks"
     benchmark.pedantic(ticks, rounds=5, iterations=1)
+    _keep(benchmark, "python IK")
+
+
+@pytest.mark.parametrize("kind", COMMAND_KINDS)
+def test_planner_60s_by_command(benchmark, robot, kind):
+    commands = np.array([command_at(kind, i) for i in range(TICKS)])
+    simulate(robot, commands[:10])
+    benchmark.group = "planner: 6000 ticks"
+    benchmark.extra_info.update(ticks=TICKS, commands=kind)
+    traj = benchmark.pedantic(simulate, args=(robot, commands), rounds=3, iterations=1)
+    assert traj.t.shape == (TICKS + 1,)
+    _keep(benchmark, kind)
+    if {kind, "inverse", "python IK"} <= _BEST_S.keys():
+        best = _BEST_S[kind]
+        print(f"\nplanner, {kind}: {best / TICKS * 1e6:.1f} us a tick (best of 3 runs of "
+              f"{TICKS} ticks, simulate's recording included) = "
+              f"{best / _BEST_S['python IK']:.1f}x the plain-Python IK of one pose, "
+              f"{best / _BEST_S['inverse']:.1f}x pentapod_kin.inverse of one")
