@@ -9,9 +9,10 @@ the full 10% incline maneuver at friction 0.88, 0.9 and 0.92 and 0.98, 1 and
 3 s) and the full 22 s blocks maneuver at 0.98, 1 and 1.02 of its length, at
 the same frictions, and prints how many runs keep the largest stance slip
 within 10 mm, their median, and how many fell (anything but a foot touched
-the ground)::
+the ground). ``--compliance`` feeds the servos' static deflection forward
+(``closed_loop(..., compliance=True)``)::
 
-    python bench/physics_spread.py [none 1 2 ...]
+    python bench/physics_spread.py [none 1 2 ...] [--compliance]
 """
 
 import sys
@@ -34,22 +35,22 @@ VARIANTS = {
 }
 
 
-def spread(label, params):
+def spread(label, params, compliance=False):
     """Largest stance slip (mm) and whether it fell, for every variant of ``label``."""
     name, durations = VARIANTS[label]
     case = CASES[name]
     runs = [closed_loop(pk.Robot(), case.commands(seconds), terrain=case.terrain,
-                        friction=friction, params=params).summary()
+                        friction=friction, params=params, compliance=compliance).summary()
             for seconds in durations for friction in FRICTIONS]
     return np.array([r["slip_max_mm"] for r in runs]), sum(r["fell"] for r in runs)
 
 
-def main(limits):
+def main(limits, compliance=False):
     for limit in limits:
         accel = None if limit == "none" else float(limit)
         params = GaitParams(max_acceleration=accel)
         for label in VARIANTS:
-            s, fell = spread(label, params)
+            s, fell = spread(label, params, compliance)
             ok = int((s <= LIMITS["slip_max_mm"]).sum())
             print(f"max_acceleration {limit}: {label}: {ok} of {s.size} within "
                   f"{LIMITS['slip_max_mm']:g} mm, median {np.median(s):.1f} mm "
@@ -57,4 +58,6 @@ def main(limits):
 
 
 if __name__ == "__main__":
-    main(sys.argv[1:] or ["none", "1", "2"])
+    flags = {"--compliance"}
+    limits = [a for a in sys.argv[1:] if a not in flags]
+    main(limits or ["none", "1", "2"], "--compliance" in sys.argv[1:])

@@ -8,10 +8,11 @@ each single disabled leg crawling, the watchdog stop), closed loop on the
 default robot, for DS3218, MG996R and SG90-class servos.
 Prints one Markdown table row per case (a few minutes a servo)::
 
-    python bench/qualify_physics.py [SERVO ...] [--servo-speed RAD_S]
+    python bench/qualify_physics.py [SERVO ...] [--servo-speed RAD_S] [--compliance]
 
 ``--servo-speed`` plans for servos that slower (``Robot(servo_speed=...)``;
-5.236 rad/s is 0.2 s per 60 deg).
+5.236 rad/s is 0.2 s per 60 deg); ``--compliance`` feeds the servos' static
+deflection forward (``closed_loop(..., compliance=True)``).
 """
 
 import argparse
@@ -49,17 +50,18 @@ def row(name, run):
     return "| " + " | ".join(cells) + " |"
 
 
-def main(servos, servo_speed=None):
+def main(servos, servo_speed=None, compliance=False):
     robot = pk.Robot() if servo_speed is None else pk.Robot(servo_speed=servo_speed)
     for servo in servos:
         print(f"\n{servo}, planned at {robot.servo_speed:.3f} rad/s\n\n| " + " | ".join(COLUMNS)
               + " |\n|" + "---|" * len(COLUMNS))
         for name in CASES:
-            run = run_case(name, servo, robot=robot)
+            run = run_case(name, servo, robot=robot, compliance=compliance)
             print(row(name, run), flush=True)
             if name == "blocks-20mm":
                 flat = run_case(CASES[name].__class__(name, CASES[name].segments,
-                                                      CASES[name].seconds), servo, robot=robot)
+                                                      CASES[name].seconds), servo, robot=robot,
+                                compliance=compliance)
                 # which of the blocks' failures the maneuver has without the blocks
                 checks = ", ".join(flat.failures()) or "pass"
                 print(f"|  blocks time against flat ground: {progress(flat) / progress(run):.2f}"
@@ -71,5 +73,7 @@ if __name__ == "__main__":
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("servos", nargs="*", default=["DS3218", "MG996R", "SG90"])
     parser.add_argument("--servo-speed", type=float, help="Robot.servo_speed, rad/s")
+    parser.add_argument("--compliance", action="store_true",
+                        help="feed the servos' static deflection forward")
     args = parser.parse_args()
-    main(args.servos, args.servo_speed)
+    main(args.servos, args.servo_speed, args.compliance)

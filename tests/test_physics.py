@@ -297,6 +297,22 @@ def test_closed_loop_gives_the_tilt_to_crawls_only(physics):
         physics.closed_loop(pk.Robot(), commands, tilt="yes")
 
 
+def test_compliance_holds_the_planned_angles_under_load(physics):
+    """Standing, the loaded servos sit short of their targets unless it is fed forward."""
+    standing = Planner(pk.Robot(), 0.01).state.angles
+    sag = physics.Compliance(pk.Robot(), servo_model("DS3218"))
+    three = np.array([True, True, False, True, False])
+    offsets = sag.offsets(standing, three)
+    assert (offsets[~three] == 0.0).all() and (offsets[three, 1] > 0.0).all()
+    assert (sag.offsets(standing, np.eye(5, dtype=bool)[0]) == 0.0).all()  # no static share
+    commands = np.zeros((50, 3))
+    errors = [np.abs(physics.closed_loop(pk.Robot(), commands, compliance=on).angles[-1]
+                     - standing).max() for on in (False, True)]
+    assert errors[1] < 0.3 * errors[0]
+    with pytest.raises(TypeError, match="compliance must be a bool, got 1"):
+        physics.closed_loop(pk.Robot(), commands, compliance=1)
+
+
 def test_a_too_weak_servo_fails_the_checks(physics):
     from pentapod_kin.physics.qualification import run_case
 

@@ -12,7 +12,8 @@ imported when a scene is first built.
   impratio 10) and the ground of :mod:`pentapod_kin.terrain`;
 - :func:`open_loop` and :func:`closed_loop`: a planned walk replayed, or a
   planner ticked against the simulator with foot contacts and the measured
-  body pose fed back;
+  body pose fed back (and, optionally, the servos' static deflection fed
+  forward, :class:`Compliance`);
 - :class:`PhysicsRun`: per-tick arrays and :meth:`~PhysicsRun.summary`,
   :meth:`~PhysicsRun.failures` (the report's qualification, :data:`LIMITS`);
 - :func:`render_animation`: an offscreen animation, GIF or MP4 by the file's
@@ -23,12 +24,13 @@ imported when a scene is first built.
 'SG90'
 """
 
+from .compliance import Compliance
 from .render import ANIMATION_SUFFIXES, render_animation, render_frames, render_gif
 from .results import LIMITS, PhysicsRun, stance_phases
 from .runs import closed_loop, open_loop
 from .scene import CONTACT, Scene, build_scene
 from .servo_model import ServoModel, rated_step_time, servo_model
 
-__all__ = ["ANIMATION_SUFFIXES", "CONTACT", "LIMITS", "PhysicsRun", "Scene", "ServoModel",
-           "build_scene", "closed_loop", "open_loop", "rated_step_time", "render_animation",
-           "render_frames", "render_gif", "servo_model", "stance_phases"]
+__all__ = ["ANIMATION_SUFFIXES", "CONTACT", "LIMITS", "Compliance", "PhysicsRun", "Scene",
+           "ServoModel", "build_scene", "closed_loop", "open_loop", "rated_step_time",
+           "render_animation", "render_frames", "render_gif", "servo_model", "stance_phases"]

@@ -134,7 +134,7 @@ CASES: dict[str, Case] = _cases()
 
 def run_case(case: Case | str, servo: Any = None, *, robot: Robot | None = None,
              seconds: float | None = None, friction: float = 0.9,
-             dt: float = 0.01) -> PhysicsRun:
+             dt: float = 0.01, compliance: bool = False) -> PhysicsRun:
     """Run one case closed loop (:func:`~pentapod_kin.physics.closed_loop`) and its gait.
 
     The gait is :func:`physical_params`'s.
@@ -153,6 +153,9 @@ def run_case(case: Case | str, servo: Any = None, *, robot: Robot | None = None,
         Run the maneuver over this time instead of its full duration.
     friction : float, default 0.9
     dt : float, default 0.01
+    compliance : bool, default False
+        Feed the servos' static deflection forward (``closed_loop``'s
+        ``compliance``).
 
     Returns
     -------
@@ -177,4 +180,4 @@ def run_case(case: Case | str, servo: Any = None, *, robot: Robot | None = None,
     return closed_loop(robot, commands, dt, servo=servo, terrain=case.terrain,
                        friction=friction, received=received,
                        disabled_legs=case.disabled_legs,
-                       params=physical_params(case.disabled_legs))
+                       params=physical_params(case.disabled_legs), compliance=compliance)

@@ -29,6 +29,7 @@ from ..gait import Planner, Trajectory
 from ..gait.simulate import _as_commands, max_ticks
 from ..robot import Robot
 from ..terrain import Terrain
+from .compliance import Compliance
 from .results import PhysicsRun
 from .scene import CONTACT_TIME, build_scene
 from .simulation import Recorder
@@ -108,7 +109,7 @@ def closed_loop(robot: Robot, commands: Any, dt: float = 0.01, *, servo: Any = N
                 terrain: Terrain | None = None, friction: float = 0.9,
                 contact_time: float = CONTACT_TIME, received: Any = None,
                 contacts: bool = True, reanchor: bool = True, tilt: bool | None = None,
-                **options: Any) -> PhysicsRun:
+                compliance: bool = False, **options: Any) -> PhysicsRun:
     """Tick a :class:`~pentapod_kin.gait.Planner` against the simulator.
 
     Parameters
@@ -134,6 +135,12 @@ def closed_loop(robot: Robot, commands: Any, dt: float = 0.01, *, servo: Any = N
         default when crawling (``disabled_legs`` given): the crawl, rocking
         over three feet, would otherwise plan on the tilts it landed in; the
         walk levels with it too, but goes slower (``docs/physics.md``).
+    compliance : bool, default False
+        Command each stance joint past its planned angle by the static
+        deflection of its servo under the leg's share of the weight
+        (:class:`~pentapod_kin.physics.compliance.Compliance`), so the loaded
+        servos hold the plan instead of sagging. ``commanded`` stays the
+        planned angles.
     **options
         Keyword arguments of :class:`~pentapod_kin.gait.Planner`
         (``params``, ``disabled_legs``, the option fields).
@@ -149,7 +156,8 @@ def closed_loop(robot: Robot, commands: Any, dt: float = 0.01, *, servo: Any = N
     ------
     ValueError, TypeError
         For bad commands or options, as :func:`pentapod_kin.gait.simulate`
-        and :func:`open_loop`; TypeError for a ``tilt`` that is not a bool.
+        and :func:`open_loop`; TypeError for a ``tilt`` or ``compliance``
+        that is not a bool.
     """
     c = _as_commands(commands, max_ticks(robot.n_legs))
     fresh = np.ones(c.shape[0], dtype=np.bool_) if received is None else np.asarray(received)
@@ -161,6 +169,8 @@ def closed_loop(robot: Robot, commands: Any, dt: float = 0.01, *, servo: Any = N
         tilt = bool(options.get("disabled_legs"))
     elif not isinstance(tilt, bool):
         raise TypeError(f"tilt must be a bool or None, got {tilt!r:.60}")
+    if not isinstance(compliance, bool):
+        raise TypeError(f"compliance must be a bool, got {compliance!r:.60}")
     planner = Planner(robot, dt, terrain=terrain, **options)
     rec = Recorder(build_scene(robot, servo, terrain=terrain, friction=friction,
                                contact_time=contact_time), c.shape[0], dt)
@@ -170,6 +180,7 @@ def closed_loop(robot: Robot, commands: Any, dt: float = 0.01, *, servo: Any = N
     contact = np.empty((rows, robot.n_legs), dtype=np.bool_)
     margin = np.empty(rows)
     state = planner.state
+    sag = Compliance(robot, rec.scene.servo) if compliance else None
     rec.place(state.body, state.angles, SETTLE_TIME)
     planned[0], commanded[0], contact[0], margin[0] = (state.body, state.angles, state.contact,
                                                        state.margin)
@@ -183,5 +194,6 @@ def closed_loop(robot: Robot, commands: Any, dt: float = 0.01, *, servo: Any = N
                              tilt=rec.measured_pose()[3:5] if tilt else None)
         planned[k] = _planned_step(before, state.body, planned[k - 1])
         commanded[k], contact[k], margin[k] = state.angles, state.contact, state.margin
-        rec.tick(state.angles)
+        rec.tick(state.angles if sag is None
+                 else state.angles + sag.offsets(state.angles, state.contact))
     return _result(rec, planned, commanded, contact, margin)
