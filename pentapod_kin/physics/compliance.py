@@ -3,10 +3,13 @@
 A position servo is a spring about its target: within its proportional band
 it pushes ``kp (q_ref - q)``, so a joint that carries a torque ``tau`` stands
 ``tau / kp`` short of its target. A stance leg carries its share of the
-robot's weight, and the body sags on its servos: on the default robot with
-DS3218-class servos the planned and the simulated body heights differ by
-about 10 mm walking. Legged robots with compliant joints feed the expected
-deflection forward: each stance joint is commanded ``tau / kp`` past its
+robot's weight, so its foot stands off the plan: on the default robot with
+DS3218-class servos 0.7 mm lower on five legs, 1.0-1.6 mm on three. With
+foot switches each touchdown is then recorded that much off, and the
+planner's height drifts from the body's step by step (walking forward at
+0.1 m/s the simulated body stands a median 17.5 mm below the planner's).
+Legged robots with compliant joints feed the expected deflection forward:
+each stance joint is commanded ``tau / kp`` past its
 planned angle, ``tau`` the quasi-static torque of its leg's share of the
 weight (:func:`pentapod_kin.design.stance_torques`, about the centre of mass
 of the legs' pose, :class:`~pentapod_kin.gait.centre_of_mass.MassPoints`),
@@ -56,6 +59,12 @@ class Compliance:
         ndarray, shape (n_legs, 3)
             ``tau / kp`` per joint; zero for swing legs, and for every leg
             while fewer than three feet stand (no static share of the weight).
+
+        Raises
+        ------
+        ValueError, TypeError
+            As :func:`pentapod_kin.forward` for ``angles``, and
+            :func:`pentapod_kin.design.support_forces` for ``contact``.
         """
         feet = forward(self._robot, angles) - self._mass.com_body(angles)
         reaction = support_forces(self._robot, feet, contact)
