@@ -305,6 +305,10 @@ def test_compliance_holds_the_planned_angles_under_load(physics):
     offsets = sag.offsets(standing, three)
     assert (offsets[~three] == 0.0).all() and (offsets[three, 1] > 0.0).all()
     assert (sag.offsets(standing, np.eye(5, dtype=bool)[0]) == 0.0).all()  # no static share
+    # at a joint limit the offset stops there
+    at_limit = standing.copy()
+    at_limit[:, 1] = pk.Robot().joint_limits[:, 1, 1]
+    assert (at_limit + sag.offsets(at_limit, three) <= pk.Robot().joint_limits[..., 1]).all()
     commands = np.zeros((50, 3))
     errors = [np.abs(physics.closed_loop(pk.Robot(), commands, compliance=on).angles[-1]
                      - standing).max() for on in (False, True)]

@@ -58,7 +58,9 @@ class Compliance:
         -------
         ndarray, shape (n_legs, 3)
             ``tau / kp`` per joint; zero for swing legs, and for every leg
-            while fewer than three feet stand (no static share of the weight).
+            while fewer than three feet stand (no static share of the weight);
+            never past a joint limit from ``angles`` (a target the servo is
+            not allowed is not asked of it).
 
         Raises
         ------
@@ -74,4 +76,6 @@ class Compliance:
         # a foot the statics would pull on (the centre of mass outside the
         # support) is taken as unloaded: the servos cannot pull the ground
         push[:, 2] = -np.maximum(reaction, 0.0)
-        return joint_torques(self._robot, angles, push) / self._stiffness
+        offsets = joint_torques(self._robot, angles, push) / self._stiffness
+        limits = self._robot.joint_limits
+        return np.clip(offsets, limits[..., 0] - angles, limits[..., 1] - angles)
