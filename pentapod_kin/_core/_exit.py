@@ -171,11 +171,48 @@ def _inside(px, py, pz, ux, uy, t, p, leg):
 
 
 @njit(**JIT)
-def _inside_both(px, py, pz, ux, uy, t1, t2, p, leg):
-    """:func:`_inside` at ``t1`` and at ``t2``: two solves that do not wait on each other."""
+def _inside_three(px, py, pz, ux, uy, t1, t2, t3, p, leg):
+    """:func:`_inside` at ``t1``, ``t2`` and ``t3``: solves that do not wait on each other."""
     k = ik_constants(p, leg)
     return (solve_leg(px + t1 * ux, py + t1 * uy, pz, k)[3],
-            solve_leg(px + t2 * ux, py + t2 * uy, pz, k)[3])
+            solve_leg(px + t2 * ux, py + t2 * uy, pz, k)[3],
+            solve_leg(px + t3 * ux, py + t3 * uy, pz, k)[3])
+
+
+@njit(**JIT)
+def _bisect(px, py, pz, ux, uy, inside, outside, p, leg, tol):
+    """Return the last inside point, within ``tol``, between an inside and an outside one."""
+    while outside - inside > tol:
+        half = 0.5 * (inside + outside)
+        if _inside(px, py, pz, ux, uy, half, p, leg):
+            inside = half
+        else:
+            outside = half
+    return inside
+
+
+@njit(**JIT)
+def _exit_beyond(px, py, pz, ux, uy, p, leg, tol, events, t, last_in):
+    """Go on with the search of :func:`exit_distance` from the crossing ``t``.
+
+    The gap before ``t`` is inside, ``last_in`` its midpoint. One gap at a
+    time: the gap after ``t``, and (should that gap be outside) the answer
+    before ``t``, solved together.
+    """
+    while True:
+        after = _next_event(events, t)
+        if after == math.inf:  # past every boundary: cannot be inside, but stop
+            return t
+        mid = 0.5 * (t + after)
+        inside = max(t - tol, last_in)
+        gap_in, answer_in, _ = _inside_three(px, py, pz, ux, uy, mid, inside, inside, p, leg)
+        if not gap_in:
+            break
+        last_in, t = mid, after
+    if answer_in:
+        return inside
+    # rounding put the boundary before t - tol: bisect for it
+    return _bisect(px, py, pz, ux, uy, last_in, inside, p, leg, tol)
 
 
 @njit(**JIT)
@@ -187,6 +224,10 @@ def exit_distance(px, py, pz, dx, dy, p, q, leg, tol, events):
     within ``tol`` inside the boundary), with no part of the workspace
     stepped over. ``q`` is the robot's boundary table, ``events`` scratch of
     :data:`MAX_EVENTS` floats.
+
+    Most rays leave at their first crossing, so the first two gaps and the
+    answer before the first crossing are solved together, not one after the
+    other; the decisions taken from them are those of a gap-by-gap search.
     """
     norm = math.sqrt(dx * dx + dy * dy)
     if not (norm > 0.0 and norm < math.inf):
@@ -199,32 +240,28 @@ def exit_distance(px, py, pz, dx, dy, p, q, leg, tol, events):
     x = cg * (px - hx) + sg * (py - hy)  # leg frame, as solve_leg_reach
     y = cg * (py - hy) - sg * (px - hx)
     ray_events(events, x, y, cg * ux + sg * uy, cg * uy - sg * ux, hz - pz, p, q, leg)
+    first = _next_event(events, 0.0)
     # the gap before the first crossing holds the foot itself, unless the
     # crossing is so near that rounding could have put it on the wrong side
-    if _next_event(events, 0.0) < _NEAR and not _inside(px, py, pz, ux, uy, 0.0, p, leg):
+    if first < _NEAR and not _inside(px, py, pz, ux, uy, 0.0, p, leg):
         return 0.0
-    last_in, t = 0.0, 0.0
-    while True:
-        after = _next_event(events, t)
-        if after == math.inf:  # past every boundary: cannot be inside, but stop
-            return t
-        # the gap after t, and (should the gap be outside) the answer before t
-        mid = 0.5 * (t + after)
-        inside = max(t - tol, last_in)
-        gap_in, answer_in = _inside_both(px, py, pz, ux, uy, mid, inside, p, leg)
-        if not gap_in:
-            break
-        last_in, t = mid, after
-    if t == 0.0 or answer_in:  # outside or on the boundary at the start: 0
+    if first == math.inf:  # past every boundary: cannot be inside, but stop
+        return 0.0
+    second = _next_event(events, first)
+    mid = 0.5 * first
+    inside = max(first - tol, mid)
+    gap_in, next_in, answer_in = _inside_three(px, py, pz, ux, uy, mid, 0.5 * (first + second),
+                                               inside, p, leg)
+    if not gap_in:  # outside or on the boundary at the start
+        return 0.0
+    if second == math.inf:
+        return first
+    if next_in:
+        return _exit_beyond(px, py, pz, ux, uy, p, leg, tol, events, second,
+                            0.5 * (first + second))
+    if answer_in:
         return inside
-    outside = inside  # rounding put the boundary before t - tol: bisect for it
-    while outside - last_in > tol:
-        half = 0.5 * (last_in + outside)
-        if _inside(px, py, pz, ux, uy, half, p, leg):
-            last_in = half
-        else:
-            outside = half
-    return last_in
+    return _bisect(px, py, pz, ux, uy, mid, inside, p, leg, tol)
 
 
 @njit(**JIT)
