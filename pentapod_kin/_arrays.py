@@ -16,9 +16,12 @@ import numpy as np
 from .robot import Robot
 
 __all__ = ["as_leg_batch", "check_robot", "flat_views", "check_out", "is_pose_candidate",
-           "is_pose_output"]
+           "is_pose_output", "is_pose_pair"]
 
 _FLOAT64 = np.dtype(np.float64)
+#: One global read instead of ``np.ndarray``'s two: the one-pose checks run
+#: on every control cycle, and each read is a few percent of such a call.
+_NDARRAY = np.ndarray
 
 
 def check_robot(robot: Any) -> Robot:
@@ -134,9 +137,26 @@ def is_pose_candidate(value: object, robot: Any) -> TypeGuard[np.ndarray]:
     """
     return (
         type(robot) is Robot
-        and type(value) is np.ndarray
+        and type(value) is _NDARRAY
         and value.ndim == 2
         and value.dtype is _FLOAT64
+    )
+
+
+def is_pose_pair(first: object, second: object, robot: Any) -> TypeGuard[np.ndarray]:
+    """Whether ``first`` and ``second`` both pass :func:`is_pose_candidate`.
+
+    One call for the two arrays of :func:`pentapod_kin.workspace.boundary_distance`:
+    at one pose a Python call costs about as much as the checks it makes.
+    """
+    return (
+        type(robot) is Robot
+        and type(first) is _NDARRAY
+        and first.ndim == 2
+        and first.dtype is _FLOAT64
+        and type(second) is _NDARRAY
+        and second.ndim == 2
+        and second.dtype is _FLOAT64
     )
 
 
@@ -147,7 +167,7 @@ def is_pose_output(value: object, dtype: np.dtype, ndim: int) -> TypeGuard[np.nd
     the shape and that it is C-contiguous.
     """
     return (
-        type(value) is np.ndarray
+        type(value) is _NDARRAY
         and value.dtype is dtype
         and value.ndim == ndim
         and value.flags.writeable

@@ -113,8 +113,9 @@ def inverse(
     if is_pose_candidate(feet, robot):
         # One control cycle. The kernel checks the shapes and that the outputs
         # are C-contiguous, so anything unusual falls through to the checked
-        # path, which gives the same answer or the error message.
-        n = feet.shape[0]
+        # path, which gives the same answer or the error message. len() rather
+        # than shape[0]: no shape tuple to build.
+        n = len(feet)
         if out is None:
             angles, ok = np.empty((n, 3)), np.empty(n, _BOOL)  # positional dtype: quicker
             if _inverse_pose(feet, robot._params, angles, ok):
@@ -170,7 +171,7 @@ def in_workspace(robot: Robot, feet: ArrayLike, out: BoolArray | None = None) ->
     """
     if is_pose_candidate(feet, robot):  # one control cycle, as in inverse
         if out is None:
-            mask = np.empty(feet.shape[0], _BOOL)
+            mask = np.empty(len(feet), _BOOL)
             if _workspace_pose(feet, robot._params, mask):
                 return mask
         elif is_pose_output(out, _BOOL, 1) and _workspace_pose(feet, robot._params, out):
@@ -212,7 +213,7 @@ def forward(robot: Robot, angles: ArrayLike,
     """
     if is_pose_candidate(angles, robot):  # one control cycle, as in inverse
         if out is None:
-            feet = np.empty((angles.shape[0], 3))
+            feet = np.empty((len(angles), 3))
             if _forward_pose(angles, robot._params, feet):
                 return feet
         elif is_pose_output(out, _FLOAT64, 2) and _forward_pose(angles, robot._params, out):
@@ -249,7 +250,7 @@ def leg_points(robot: Robot, angles: ArrayLike) -> FloatArray:
         As :func:`forward`.
     """
     if is_pose_candidate(angles, robot):  # one pose, as in inverse
-        points = np.empty((angles.shape[0], 4, 3))
+        points = np.empty((len(angles), 4, 3))
         if _leg_points_pose(angles, robot._params, points):
             return points
     check_robot(robot)

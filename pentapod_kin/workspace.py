@@ -20,7 +20,7 @@ import numpy as np
 from numba import njit
 from numpy.typing import ArrayLike, NDArray
 
-from ._arrays import as_leg_batch, check_robot, is_pose_candidate
+from ._arrays import as_leg_batch, check_robot, is_pose_pair
 from ._core._boundary import solve_foot
 from ._core._config import JIT
 from ._core._exit import exit_distance_kernel, exit_distance_pose_kernel
@@ -85,9 +85,9 @@ def boundary_distance(robot: Robot, feet: ArrayLike, directions: ArrayLike) -> n
     >>> d.shape
     (5,)
     """
-    if is_pose_candidate(feet, robot) and is_pose_candidate(directions, robot):
+    if is_pose_pair(feet, directions, robot):
         # one pose, as kinematics.inverse: the kernel checks the shapes
-        out = np.empty(feet.shape[0])
+        out = np.empty(len(feet))
         if _exit_distance_pose(feet, directions, robot._params, robot._boundary_params, out,
                                TOLERANCE):
             return out

@@ -16,6 +16,12 @@ FASTMATH = {"nsz", "arcp", "afn"}
 
 JIT: dict[str, Any] = {"cache": True, "nogil": True, "fastmath": FASTMATH, "error_model": "numpy"}
 
+#: The same for the one-pose kernels, which keep the GIL: releasing and taking
+#: it back costs about a tenth of such a call (35 of 430 ns on the 2-vCPU
+#: development VM, the bare compiled entry point of the inverse), and the call
+#: is over before another thread could have used it.
+POSE_JIT: dict[str, Any] = {**JIT, "nogil": False}
+
 #: The same, for the multi-threaded variants of the batch kernels.
 PARALLEL_JIT: dict[str, Any] = {**JIT, "parallel": True}
 

@@ -36,7 +36,7 @@ import math
 import numpy as np
 from numba import njit, types
 
-from ._config import JIT
+from ._config import JIT, POSE_JIT
 from ._leg import ik_constants, solve_leg
 from ._params import (
     BOUNDARY_COXA,
@@ -275,7 +275,8 @@ def exit_distance_kernel(feet, directions, p, q, tol, out):
                                         leg, tol, events)
 
 
-@njit(pose_signatures(2, types.Array(types.float64, 1, "A"), types.float64, tables=2), **JIT)
+@njit(pose_signatures(2, types.Array(types.float64, 1, "A"), types.float64, tables=2),
+      **POSE_JIT)
 def exit_distance_pose_kernel(feet, directions, p, q, out, tol):
     """:func:`exit_distance_kernel` for one pose: feet ``(n, 3)``, directions ``(n, 2)``.
 

@@ -1,6 +1,7 @@
 """One-pose kernels: one ``(n_legs, 3)`` pose, no groups, no tables.
 
-One control cycle calls these. Each is compiled eagerly for one signature:
+One control cycle calls these. Each is compiled eagerly (with
+:data:`._config.POSE_JIT`: holding the GIL) for one signature:
 float64 input of any strides (writeable or not), the robot's read-only
 parameters and writeable outputs, so a call with anything else is a TypeError and the public
 wrapper falls back to its checked path. Each returns False, writing nothing,
@@ -21,7 +22,7 @@ from typing import Any
 
 from numba import njit, types
 
-from ._config import JIT
+from ._config import JIT, POSE_JIT
 from ._leg import beyond_sincos, foot, foot_libm, ik_constants, solve_leg, write_leg_points
 
 __all__ = [
@@ -79,7 +80,7 @@ def _contiguous(out):
     return True
 
 
-@njit(pose_signatures(1, _POSE, _MASK), **JIT)
+@njit(pose_signatures(1, _POSE, _MASK), **POSE_JIT)
 def inverse_pose_kernel(feet, p, angles, ok):
     """Angles ``(n, 3)`` and mask ``(n,)`` of one pose of feet ``(n, 3)``."""
     n = p.shape[0]
@@ -97,7 +98,7 @@ def inverse_pose_kernel(feet, p, angles, ok):
     return True
 
 
-@njit(pose_signatures(1, _MASK), **JIT)
+@njit(pose_signatures(1, _MASK), **POSE_JIT)
 def workspace_pose_kernel(feet, p, ok):
     """Mask ``(n,)`` of one pose of feet ``(n, 3)``: the ``ok`` of the inverse."""
     n = p.shape[0]
@@ -108,7 +109,7 @@ def workspace_pose_kernel(feet, p, ok):
     return True
 
 
-@njit(pose_signatures(1, _POSE), **JIT)
+@njit(pose_signatures(1, _POSE), **POSE_JIT)
 def forward_pose_kernel(angles, p, feet):
     """Feet ``(n, 3)`` of one pose of angles ``(n, 3)``."""
     n = p.shape[0]
@@ -126,7 +127,7 @@ def forward_pose_kernel(angles, p, feet):
     return True
 
 
-@njit(pose_signatures(1, _POINTS), **JIT)
+@njit(pose_signatures(1, _POINTS), **POSE_JIT)
 def leg_points_pose_kernel(angles, p, points):
     """Hip, femur joint, knee and foot ``(n, 4, 3)`` of one pose of angles ``(n, 3)``."""
     n = p.shape[0]
