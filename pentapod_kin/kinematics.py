@@ -34,6 +34,7 @@ from ._arrays import (
     flat_views,
     is_pose_candidate,
     is_pose_output,
+    is_pose_output_pair,
 )
 from ._core._kernels import (
     forward_kernel,
@@ -65,7 +66,7 @@ BoolArray = NDArray[np.bool_]
 _FLOAT64, _BOOL = np.dtype(np.float64), np.dtype(np.bool_)
 
 # The one-pose kernels, called without the dispatcher's typing: the wrappers
-# check the argument types first (is_pose_candidate, is_pose_output).
+# check the argument types first (is_pose_candidate, is_pose_output and its pair).
 _inverse_pose = entry_point(inverse_pose_kernel)
 _workspace_pose = entry_point(workspace_pose_kernel)
 _forward_pose = entry_point(forward_pose_kernel)
@@ -120,9 +121,7 @@ def inverse(
             angles, ok = np.empty((n, 3)), np.empty(n, _BOOL)  # positional dtype: quicker
             if _inverse_pose(feet, robot._params, angles, ok):
                 return angles, ok
-        elif (type(out) is tuple and len(out) == 2 and is_pose_output(out[0], _FLOAT64, 2)
-              and is_pose_output(out[1], _BOOL, 1)
-              and _inverse_pose(feet, robot._params, out[0], out[1])):
+        elif is_pose_output_pair(out) and _inverse_pose(feet, robot._params, out[0], out[1]):
             return out
     return _inverse(robot, feet, out)
 

@@ -125,3 +125,20 @@ def test_boundary_distance_of_one_pose_takes_any_strides(pose):
     strided = np.repeat(dirs, 2, axis=1)[:, ::2]
     np.testing.assert_array_equal(boundary_distance(ROBOT, pose, strided), want)
     np.testing.assert_array_equal(boundary_distance(ROBOT, np.asfortranarray(pose), dirs), want)
+
+
+@pytest.mark.parametrize("case", ["list", "three", "read-only mask", "2-D mask"])
+def test_bad_out_pair_of_one_pose_raises_as_for_a_batch(pose, case):
+    n = ROBOT.n_legs
+    angles, mask = np.empty((n, 3)), np.empty(n, bool)
+    if case == "list":
+        out, error, match = [angles, mask], TypeError, "out must be a tuple"
+    elif case == "three":
+        out, error, match = (angles, mask, mask), TypeError, "out must be a tuple"
+    elif case == "read-only mask":
+        mask.flags.writeable = False
+        out, error, match = (angles, mask), ValueError, r"out\[1\].*writeable"
+    else:
+        out, error, match = (angles, mask[None]), ValueError, r"out\[1\].*got shape \(1, 5\)"
+    with pytest.raises(error, match=match):
+        pk.inverse(ROBOT, pose, out=out)
