@@ -18,9 +18,8 @@ from .robot import Robot
 __all__ = ["as_leg_batch", "check_robot", "flat_views", "check_out", "is_pose_candidate",
            "is_pose_output", "is_pose_output_pair", "is_pose_pair"]
 
-_BOOL = np.dtype(np.bool_)
-
 _FLOAT64 = np.dtype(np.float64)
+_BOOL = np.dtype(np.bool_)
 #: One global read instead of ``np.ndarray``'s two: the one-pose checks run
 #: on every control cycle, and each read is a few percent of such a call.
 _NDARRAY = np.ndarray
@@ -181,7 +180,8 @@ def is_pose_output_pair(out: object) -> TypeGuard[tuple[np.ndarray, np.ndarray]]
 
     A tuple of two arrays that pass :func:`is_pose_output`, float64 2-D and
     bool 1-D, checked in one call: at one pose a Python call costs about as
-    much as the checks it makes (80 of 330 ns for these two, by thread time).
+    much as the checks it makes (one call for both took 60-70 ns off the
+    one-pose inverse with ``out=``, by thread time).
     """
     if type(out) is not tuple or len(out) != 2:
         return False
