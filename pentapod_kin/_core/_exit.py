@@ -171,12 +171,11 @@ def _inside(px, py, pz, ux, uy, t, p, leg):
 
 
 @njit(**JIT)
-def _inside_three(px, py, pz, ux, uy, t1, t2, t3, p, leg):
-    """:func:`_inside` at ``t1``, ``t2`` and ``t3``: solves that do not wait on each other."""
+def _inside_both(px, py, pz, ux, uy, t1, t2, p, leg):
+    """:func:`_inside` at ``t1`` and at ``t2``: two solves that do not wait on each other."""
     k = ik_constants(p, leg)
     return (solve_leg(px + t1 * ux, py + t1 * uy, pz, k)[3],
-            solve_leg(px + t2 * ux, py + t2 * uy, pz, k)[3],
-            solve_leg(px + t3 * ux, py + t3 * uy, pz, k)[3])
+            solve_leg(px + t2 * ux, py + t2 * uy, pz, k)[3])
 
 
 @njit(**JIT)
@@ -205,11 +204,7 @@ def _exit_beyond(px, py, pz, ux, uy, p, leg, tol, events, t, last_in):
             return t
         mid = 0.5 * (t + after)
         inside = max(t - tol, last_in)
-        # the third solve repeats the second: only a ray that crosses a curve
-        # without leaving comes here (none of 10,000 random rays from feet all
-        # over the reach did), and one copy of the solves serves both searches
-        # (inlining it to drop the repeat made every ray 10 ns slower)
-        gap_in, answer_in, _ = _inside_three(px, py, pz, ux, uy, mid, inside, inside, p, leg)
+        gap_in, answer_in = _inside_both(px, py, pz, ux, uy, mid, inside, p, leg)
         if not gap_in:
             break
         last_in, t = mid, after
@@ -229,9 +224,11 @@ def exit_distance(px, py, pz, dx, dy, p, q, leg, tol, events):
     stepped over. ``q`` is the robot's boundary table, ``events`` scratch of
     :data:`MAX_EVENTS` floats.
 
-    Most rays leave at their first crossing, so the first two gaps and the
-    answer before the first crossing are solved together, not one after the
-    other; the decisions taken from them are those of a gap-by-gap search.
+    Most rays leave at their first crossing, so the second gap and the
+    answer before the first crossing are solved together, not one gap after
+    the other, and the answer, being in the first gap, stands for it: the
+    decisions are those of a gap-by-gap search wherever the ``ok`` of each
+    gap is one (which the crossings are there to make so).
     """
     norm = math.sqrt(dx * dx + dy * dy)
     if not (norm > 0.0 and norm < math.inf):
@@ -252,17 +249,18 @@ def exit_distance(px, py, pz, dx, dy, p, q, leg, tol, events):
     if first == math.inf:  # past every boundary: cannot be inside, but stop
         return 0.0
     second = _next_event(events, first)
-    mid = 0.5 * first
+    mid, after = 0.5 * first, 0.5 * (first + second)
     inside = max(first - tol, mid)
-    gap_in, next_in, answer_in = _inside_three(px, py, pz, ux, uy, mid, 0.5 * (first + second),
-                                               inside, p, leg)
-    if not gap_in:  # outside or on the boundary at the start
+    answer_in, next_in = _inside_both(px, py, pz, ux, uy, inside, after, p, leg)
+    # the answer is in the first gap, whose ok is the foot's: only where it is
+    # outside is the gap's midpoint solved, to tell a foot outside (0) from a
+    # boundary that rounding put before the answer (a bisection)
+    if not (answer_in or _inside(px, py, pz, ux, uy, mid, p, leg)):
         return 0.0
     if second == math.inf:
         return first
     if next_in:
-        return _exit_beyond(px, py, pz, ux, uy, p, leg, tol, events, second,
-                            0.5 * (first + second))
+        return _exit_beyond(px, py, pz, ux, uy, p, leg, tol, events, second, after)
     if answer_in:
         return inside
     return _bisect(px, py, pz, ux, uy, mid, inside, p, leg, tol)
