@@ -36,7 +36,7 @@ import math
 import numpy as np
 from numba import njit, types
 
-from ._config import JIT
+from ._config import JIT, POSE_JIT
 from ._leg import ik_constants, solve_leg
 from ._params import (
     BOUNDARY_COXA,
@@ -179,6 +179,42 @@ def _inside_both(px, py, pz, ux, uy, t1, t2, p, leg):
 
 
 @njit(**JIT)
+def _bisect(px, py, pz, ux, uy, inside, outside, p, leg, tol):
+    """Return the last inside point, within ``tol``, between an inside and an outside one."""
+    while outside - inside > tol:
+        half = 0.5 * (inside + outside)
+        if _inside(px, py, pz, ux, uy, half, p, leg):
+            inside = half
+        else:
+            outside = half
+    return inside
+
+
+@njit(**JIT)
+def _exit_beyond(px, py, pz, ux, uy, p, leg, tol, events, t, last_in):
+    """Go on with the search of :func:`exit_distance` from the crossing ``t``.
+
+    The gap before ``t`` is inside, ``last_in`` its midpoint. One gap at a
+    time: the gap after ``t``, and (should that gap be outside) the answer
+    before ``t``, solved together.
+    """
+    while True:
+        after = _next_event(events, t)
+        if after == math.inf:  # past every boundary: cannot be inside, but stop
+            return t
+        mid = 0.5 * (t + after)
+        inside = max(t - tol, last_in)
+        gap_in, answer_in = _inside_both(px, py, pz, ux, uy, mid, inside, p, leg)
+        if not gap_in:
+            break
+        last_in, t = mid, after
+    if answer_in:
+        return inside
+    # rounding put the boundary before t - tol: bisect for it
+    return _bisect(px, py, pz, ux, uy, last_in, inside, p, leg, tol)
+
+
+@njit(**JIT)
 def exit_distance(px, py, pz, dx, dy, p, q, leg, tol, events):
     """How far the foot ``(px, py, pz)`` moves along ``(dx, dy)`` inside the workspace.
 
@@ -187,6 +223,12 @@ def exit_distance(px, py, pz, dx, dy, p, q, leg, tol, events):
     within ``tol`` inside the boundary), with no part of the workspace
     stepped over. ``q`` is the robot's boundary table, ``events`` scratch of
     :data:`MAX_EVENTS` floats.
+
+    Most rays leave at their first crossing, so the second gap and the
+    answer before the first crossing are solved together, not one gap after
+    the other, and the answer, being in the first gap, stands for it: the
+    decisions are those of a gap-by-gap search wherever the ``ok`` of each
+    gap is one (which the crossings are there to make so).
     """
     norm = math.sqrt(dx * dx + dy * dy)
     if not (norm > 0.0 and norm < math.inf):
@@ -199,32 +241,29 @@ def exit_distance(px, py, pz, dx, dy, p, q, leg, tol, events):
     x = cg * (px - hx) + sg * (py - hy)  # leg frame, as solve_leg_reach
     y = cg * (py - hy) - sg * (px - hx)
     ray_events(events, x, y, cg * ux + sg * uy, cg * uy - sg * ux, hz - pz, p, q, leg)
+    first = _next_event(events, 0.0)
     # the gap before the first crossing holds the foot itself, unless the
     # crossing is so near that rounding could have put it on the wrong side
-    if _next_event(events, 0.0) < _NEAR and not _inside(px, py, pz, ux, uy, 0.0, p, leg):
+    if first < _NEAR and not _inside(px, py, pz, ux, uy, 0.0, p, leg):
         return 0.0
-    last_in, t = 0.0, 0.0
-    while True:
-        after = _next_event(events, t)
-        if after == math.inf:  # past every boundary: cannot be inside, but stop
-            return t
-        # the gap after t, and (should the gap be outside) the answer before t
-        mid = 0.5 * (t + after)
-        inside = max(t - tol, last_in)
-        gap_in, answer_in = _inside_both(px, py, pz, ux, uy, mid, inside, p, leg)
-        if not gap_in:
-            break
-        last_in, t = mid, after
-    if t == 0.0 or answer_in:  # outside or on the boundary at the start: 0
+    if first == math.inf:  # past every boundary: cannot be inside, but stop
+        return 0.0
+    second = _next_event(events, first)
+    mid, after = 0.5 * first, 0.5 * (first + second)
+    inside = max(first - tol, mid)
+    answer_in, next_in = _inside_both(px, py, pz, ux, uy, inside, after, p, leg)
+    # the answer is in the first gap, whose ok is the foot's: only where it is
+    # outside is the gap's midpoint solved, to tell a foot outside (0) from a
+    # boundary that rounding put before the answer (a bisection)
+    if not (answer_in or _inside(px, py, pz, ux, uy, mid, p, leg)):
+        return 0.0
+    if second == math.inf:
+        return first
+    if next_in:
+        return _exit_beyond(px, py, pz, ux, uy, p, leg, tol, events, second, after)
+    if answer_in:
         return inside
-    outside = inside  # rounding put the boundary before t - tol: bisect for it
-    while outside - last_in > tol:
-        half = 0.5 * (last_in + outside)
-        if _inside(px, py, pz, ux, uy, half, p, leg):
-            last_in = half
-        else:
-            outside = half
-    return last_in
+    return _bisect(px, py, pz, ux, uy, mid, inside, p, leg, tol)
 
 
 @njit(**JIT)
@@ -238,7 +277,8 @@ def exit_distance_kernel(feet, directions, p, q, tol, out):
                                         leg, tol, events)
 
 
-@njit(pose_signatures(2, types.Array(types.float64, 1, "A"), types.float64, tables=2), **JIT)
+@njit(pose_signatures(2, types.Array(types.float64, 1, "A"), types.float64, tables=2),
+      **POSE_JIT)
 def exit_distance_pose_kernel(feet, directions, p, q, out, tol):
     """:func:`exit_distance_kernel` for one pose: feet ``(n, 3)``, directions ``(n, 2)``.
 
