@@ -7,14 +7,14 @@ from hypothesis import strategies as st
 import pentapod_kin as pk
 from pentapod_kin import frames
 from pentapod_kin.gait import Planner, simulate
-from pentapod_kin.gait.footholds import (
+from pentapod_kin.gait.foothold_search import (
     apply_chord_rule,
     best_duty,
     best_flat_foothold,
     chord_halves,
     foothold_candidates,
-    stance_times,
 )
+from pentapod_kin.gait.footholds import stance_times
 from pentapod_kin.gait.ground import Ground
 from pentapod_kin.gait.swing import hold_in_world, swing_masks, swing_times
 from pentapod_kin.gait.walk import all_down
@@ -177,3 +177,26 @@ def test_holding_swings_on_level_ground_matches_the_terrain_path(seed, rise):
     np.testing.assert_allclose(walks[0].target_world, walks[1].target_world, rtol=0,
                                atol=1e-15)
     np.testing.assert_allclose(walks[0].target_body, walks[1].target_body, rtol=0, atol=1e-15)
+
+
+@given(ticks=st.integers(1, 200), command=commands, posed=st.booleans())
+def test_the_level_ground_replan_chooses_each_young_swing_as_choose_does(ticks, command, posed):
+    # one compiled call for every young swing: the footholds and swing heights
+    # of choose and swing_time, leg by leg, bit for bit
+    planner = Planner(ROBOT, 0.01)
+    pose = (0.0, 0.01, -0.01, 0.05, -0.05, 0.1) if posed else None
+    for k in range(ticks):
+        planner.step((0.1, 0.04, 0.3), pose=pose)
+    walk, footholds = planner._walk, planner._footholds
+    walk.command = np.array(command)
+    rule = planner._stepping.chord_rule
+    want_target, want_lift = walk.target_body.copy(), walk.swing_lift.copy()
+    for leg in np.flatnonzero(~walk.contact & walk.active & (walk.phase < 0.5)):
+        target, seconds = footholds.choose(walk, leg, walk.command, rule)
+        if seconds is None:
+            seconds = footholds.swing_time(walk, leg, target, P.lift_height)
+        if seconds >= 0:
+            want_target[leg], want_lift[leg] = target, P.lift_height
+    footholds.replan(walk, rule)
+    np.testing.assert_array_equal(walk.target_body, want_target)
+    np.testing.assert_array_equal(walk.swing_lift, want_lift)

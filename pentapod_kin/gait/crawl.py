@@ -21,7 +21,8 @@ from .._core._config import JIT
 from .._core._frames import rotation_rows, to_body
 from ..robot import Robot
 from .centre_of_mass import MassPoints
-from .footholds import STILL, ChordRule, Footholds, liftable
+from .foothold_search import STILL, ChordRule
+from .footholds import Footholds, liftable
 from .params import ResolvedGaitParams
 from .stability import landed_feet, margin, nearest_inside
 from .stepping import Stepping

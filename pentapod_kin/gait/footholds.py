@@ -6,7 +6,8 @@
 - Footholds: chords of the workspace parallel to the foot's motion are tried
   across a band around its neutral point; the foothold starts the stance with
   the best duty factor (stance time over stance plus swing time, each swing
-  timed at servo speed from where the foot is).
+  timed at servo speed from where the foot is); the compiled search is
+  :mod:`.foothold_search`.
 - Support: for a leg that cannot lift, the foothold of another leg that best
   props the body up for it.
 """
@@ -14,7 +15,6 @@
 from __future__ import annotations
 
 import math
-from typing import NamedTuple
 
 import numpy as np
 from numba import njit
@@ -25,44 +25,25 @@ from .._core._config import JIT
 from .._core._exit import MAX_EVENTS
 from ..frames import pose_rotation
 from ..robot import Robot
+from .foothold_search import (
+    STILL,
+    ChordRule,
+    apply_chord_rule,
+    best_duty,
+    chord_halves,
+    flat_foothold,
+    foot_velocity,
+    foothold_candidates,
+    replan_flat,
+    stance_foot_velocity,
+)
 from .ground import Ground
 from .params import ResolvedGaitParams
 from .stability import landed_feet, margin, margin_batch
-from .swing import path_angle, path_point, swing_time, swing_times
+from .swing import swing_time, swing_times
 from .walk import Walk
 
 __all__ = ["Footholds", "liftable"]
-
-#: Foot speeds below this (m/s) count as standing still for the look-ahead.
-STILL = 1e-9
-
-class ChordRule(NamedTuple):
-    """How long a stance each chord of a foothold band may take, of what it allows.
-
-    The free gait takes all of it on every chord; the crawl only the centred
-    chord's (``centred_only``), at most ``max_half`` each side.
-    """
-
-    centred_only: bool
-    max_half: float
-
-
-@njit(**JIT)
-def apply_chord_rule(half: NDArray[np.float64], offsets: NDArray[np.float64],
-                     centred_only: bool, max_half: float) -> bool:
-    """Apply a :class:`ChordRule` to the half-stances ``half`` in place; True if any is > 0.
-
-    A chord the rule leaves out gets -1; NaN stays NaN.
-    """
-    usable = False
-    for i in range(half.size):
-        if centred_only and offsets[i] != 0.0:
-            half[i] = -1.0
-        elif half[i] > max_half:
-            half[i] = max_half
-        usable |= half[i] > 0.0
-    return usable
-
 
 @njit(**JIT)
 def liftable(p: NDArray[np.float64], leg: int, points: NDArray[np.float64], lift: float,
@@ -84,22 +65,6 @@ def liftable(p: NDArray[np.float64], leg: int, points: NDArray[np.float64], lift
                     good = False
         out[k] = good
     return out
-
-
-def stance_foot_velocity(vx: float, vy: float, wz: float, x: float,
-                         y: float) -> tuple[float, float]:
-    """Velocity (body frame) of a stance foot at ``(x, y)`` under the twist ``(vx, vy, wz)``."""
-    return -vx + wz * y, -vy - wz * x
-
-
-#: :func:`stance_foot_velocity` compiled, for the kernels (inlined into each).
-foot_velocity = njit(inline="always", **JIT)(stance_foot_velocity)
-
-
-@njit(inline="always", **JIT)
-def stance_time(half: float, x: float, y: float, vx: float, vy: float, wz: float) -> float:
-    """Seconds of a stance ``2 half`` long whose rear end is at ``(x, y)`` under the twist."""
-    return 2.0 * half / max(np.hypot(*foot_velocity(vx, vy, wz, x, y)), STILL)
 
 
 @njit(**JIT)
@@ -128,169 +93,15 @@ def stance_times(feet_body: NDArray[np.float64], command: NDArray[np.float64], o
             speed > STILL) else math.inf
 
 
-@njit(inline="always", **JIT)
-def _nan_min(a: float, b: float) -> float:
-    """``np.minimum`` of two floats: NaN if either is."""
-    return a if math.isnan(a) or a < b else b
+def _chord_direction(command: list[float], x: float, y: float) -> tuple[float, float] | None:
+    """Return the unit direction of a stance foot's motion at ``(x, y)``, None if still.
 
-
-@njit(**JIT)
-def chord_halves(p: NDArray[np.float64], q: NDArray[np.float64], leg: int,
-                 neutral: NDArray[np.float64], along: NDArray[np.float64],
-                 offsets: NDArray[np.float64], span: float, lift: float, step: float,
-                 tol: float, foothold_margin: float, bases: NDArray[np.float64],
-                 half: NDArray[np.float64], centred_only: bool = False) -> None:
-    """Half-stance each chord of a foothold band allows, for :meth:`Footholds.choose`.
-
-    Chord ``i`` runs along the unit ``along`` through ``bases[i]``, the
-    body-frame ``neutral`` point moved ``span * offsets[i]`` across; its
-    half-stance is the least boundary distance from the base forwards and
-    backwards, at ground height and at ``lift`` above, less
-    ``foothold_margin`` (NaN where a distance is). With ``centred_only``
-    (the crawl's :class:`ChordRule`, which keeps no other) only the centred
-    chord is measured, the others get -1.
+    In Python floats, uncompiled: no small-array arithmetic, no dispatch.
     """
-    ax, ay = along[0], along[1]
-    cx, cy = -ay, ax
-    events = np.empty(MAX_EVENTS)
-    for i in range(offsets.size):
-        shift = span * offsets[i]
-        bx = neutral[0] + shift * cx
-        by = neutral[1] + shift * cy
-        bases[i, 0], bases[i, 1] = bx, by
-        if centred_only and offsets[i] != 0.0:
-            half[i] = -1.0
-            continue
-        room = math.inf
-        for height, sign in ((0.0, 1.0), (0.0, -1.0), (lift, 1.0), (lift, -1.0)):
-            room = _nan_min(room, room_along(
-                bx, by, neutral[2] + height, sign * ax, sign * ay, p, q, leg, step, tol, events))
-        half[i] = room - foothold_margin
-
-
-@njit(**JIT)
-def foothold_candidates(half: NDArray[np.float64], bases: NDArray[np.float64],
-                        along: NDArray[np.float64], ground: float, short: float,
-                        touch: NDArray[np.float64], halves: NDArray[np.float64]) -> None:
-    """Rear ends ``touch`` ``(2 K, 3)`` of the stances centred on each chord's base.
-
-    The first ``K`` stances are the chords' full ``half`` each side, the
-    others ``short`` of it; ``halves`` gets the half-stance of each.
-    """
-    k = half.size
-    for i in range(2 * k):
-        h = half[i] if i < k else short * half[i - k]
-        halves[i] = h
-        touch[i, 0] = bases[i % k, 0] - h * along[0]
-        touch[i, 1] = bases[i % k, 1] - h * along[1]
-        touch[i, 2] = ground
-
-
-@njit(**JIT)
-def best_duty(halves: NDArray[np.float64], touch: NDArray[np.float64],
-              swing: NDArray[np.float64], level: NDArray[np.bool_],
-              command: NDArray[np.float64]) -> int:
-    """Index of the candidate foothold with the best duty factor, or -1 if none is fit.
-
-    A candidate is fit with a positive half-stance and swing time and
-    ``level``; its duty factor is its stance time (twice the half-stance
-    over the stance feet's speed there under ``command``) over that plus
-    its swing time. Ties go to the first, as ``np.argmax``.
-    """
-    vx, vy, wz = command[0], command[1], command[2]
-    best, best_duty = -1, -math.inf
-    for i in range(halves.size):
-        if not (halves[i] > 0.0 and swing[i] > 0.0 and level[i]):
-            continue
-        stance = stance_time(halves[i], touch[i, 0], touch[i, 1], vx, vy, wz)
-        duty = stance / (stance + swing[i])
-        if math.isnan(duty):
-            return -1
-        if duty > best_duty:
-            best, best_duty = i, duty
-    return best if math.isfinite(best_duty) else -1
-
-
-#: Relative slack on the bounds of :func:`best_flat_foothold`, far above
-#: rounding: a bound may only ever skip a swing that cannot win.
-_BOUND_SLACK = 1e-9
-
-
-@njit(**JIT)
-def best_flat_foothold(p: NDArray[np.float64], leg: int, start: NDArray[np.float64],
-                       halves: NDArray[np.float64], touch: NDArray[np.float64],
-                       command: NDArray[np.float64], lift: float, servo_speed: float,
-                       min_time: float, samples: int, rise: float) -> tuple[int, float]:
-    """:func:`best_duty` of :func:`~.swing.swing_times` from ``start``, on level ground.
-
-    Returns the index and that swing's time (``-1, -1.0`` if none is fit).
-    The same index and time, timing few swings in full: candidates are taken longest
-    stance first; one whose duty factor cannot beat the best so far even
-    with the shortest swing ends the search; the joint changes between five
-    of the path's samples (rise, middle, descent) bound a swing's time from
-    below and skip it, and a full timing stops once it is too slow to win.
-    """
-    vx, vy, wz = command[0], command[1], command[2]
-    n = halves.size
-    stance = np.empty(n)
-    for i in range(n):
-        stance[i] = (stance_time(halves[i], touch[i, 0], touch[i, 1], vx, vy, wz)
-                     if halves[i] > 0.0 else -1.0)
-    theta, phi, alpha, ok = solve_foot(start[0], start[1], start[2], p, leg)
-    if not ok:  # every path starts outside the workspace
-        return -1, -1.0
-    marks = (int(math.ceil(rise * samples)), samples // 2,
-             int(math.floor((1.0 - rise) * samples)), samples)
-    best, best_duty, best_time = -1, -math.inf, -1.0
-    for i in np.argsort(-stance, kind="mergesort"):
-        s = stance[i]
-        if not s > 0.0 or s / (s + min_time) < best_duty:
-            break  # sorted: no later candidate can win either
-        low, fit, q0, q1, q2 = 0.0, True, theta, phi, alpha
-        for m in marks:
-            a, b, c, ok = solve_foot(*path_point(start, touch[i], lift, m / samples, rise),
-                                     p, leg)
-            fit &= ok
-            low += max(abs(a - q0), max(abs(b - q1), abs(c - q2)))
-            q0, q1, q2 = a, b, c
-        if not fit:
-            continue
-        if s / (s + max(low * (1.0 - _BOUND_SLACK) / servo_speed, min_time)) < best_duty:
-            continue
-        budget = (math.inf if best < 0 else
-                  s * (1.0 - best_duty) / best_duty * servo_speed * (1.0 + _BOUND_SLACK))
-        total = path_angle(p, leg, start, touch[i], lift, samples, rise, budget)
-        if not 0.0 <= total < math.inf:
-            continue
-        seconds = max(total / servo_speed, min_time)
-        duty = s / (s + seconds)
-        if duty > best_duty or (duty == best_duty and i < best):
-            best, best_duty, best_time = i, duty, seconds
-    return best, best_time
-
-
-@njit(**JIT)
-def flat_foothold(p: NDArray[np.float64], q: NDArray[np.float64], leg: int,
-                  neutral: NDArray[np.float64], along: NDArray[np.float64],
-                  offsets: NDArray[np.float64], centred_only: bool, max_half: float,
-                  span: float, lift: float, step: float, tol: float, foothold_margin: float,
-                  short: float, start: NDArray[np.float64], command: NDArray[np.float64],
-                  servo_speed: float, min_time: float, samples: int, rise: float,
-                  bases: NDArray[np.float64], half: NDArray[np.float64],
-                  touch: NDArray[np.float64], halves: NDArray[np.float64]) -> tuple[int, float]:
-    """:meth:`Footholds.choose`'s search on level ground, in one call.
-
-    :func:`chord_halves`, the rule, :func:`foothold_candidates` (into
-    ``touch``) and :func:`best_flat_foothold`: the index of the foothold in
-    ``touch`` and its swing time, or ``-1, -1.0`` if none is fit.
-    """
-    chord_halves(p, q, leg, neutral, along, offsets, span, lift, step, tol, foothold_margin,
-                 bases, half, centred_only)
-    if not apply_chord_rule(half, offsets, centred_only, max_half):
-        return -1, -1.0
-    foothold_candidates(half, bases, along, neutral[2], short, touch, halves)
-    return best_flat_foothold(p, leg, start, halves, touch, command, lift, servo_speed,
-                              min_time, samples, rise)
+    vx, vy, wz = command
+    mx, my = stance_foot_velocity(vx, vy, wz, x, y)
+    speed = math.hypot(mx, my)
+    return None if speed <= STILL else (mx / speed, my / speed)
 
 
 class Footholds:
@@ -303,6 +114,7 @@ class Footholds:
         self._bases = np.empty((params.chord_count, 2))
         self._half = np.empty(params.chord_count)
         self._touch = np.empty((2 * params.chord_count, 3))
+        self._along = np.empty((robot.n_legs, 2))
         self._halves = np.empty(2 * params.chord_count)
         self._swing = np.empty(2 * params.chord_count)
         self._support_points: list[np.ndarray] = []
@@ -386,13 +198,10 @@ class Footholds:
         """
         p = self.params
         neutral = self.neutral(walk, leg)
-        # in Python floats, uncompiled: no small-array arithmetic, no dispatch
-        vx, vy, wz = command.tolist()
-        mx, my = stance_foot_velocity(vx, vy, wz, float(neutral[0]), float(neutral[1]))
-        speed = math.hypot(mx, my)
-        if speed <= STILL:
+        direction = _chord_direction(command.tolist(), float(neutral[0]), float(neutral[1]))
+        if direction is None:
             return neutral, None
-        along = np.array([mx / speed, my / speed])
+        along = np.array(direction)
         bases, half, touch, halves = self._bases, self._half, self._touch, self._halves
         start = walk.swing_start(leg)
         if self.ground.flat:
@@ -449,6 +258,9 @@ class Footholds:
 
     def replan(self, walk: Walk, rule: ChordRule) -> None:
         """Choose new footholds for the swings not yet far along, for a new command."""
+        if self.ground.flat:
+            self._replan_flat(walk, rule)
+            return
         for leg in np.flatnonzero(~walk.contact & walk.active & (walk.phase < 0.5)).tolist():
             target, seconds = self.choose(walk, leg, walk.command, rule)
             lift = self.clear_lift(walk, leg, target)
@@ -457,3 +269,29 @@ class Footholds:
             if seconds >= 0:
                 walk.target_body[leg] = target
                 walk.swing_lift[leg] = lift
+
+    def _replan_flat(self, walk: Walk, rule: ChordRule) -> None:
+        """:meth:`replan` on level ground: :func:`replan_flat`, with each chord direction from here.
+
+        The direction is taken in Python, as :meth:`choose` takes it, so that
+        both give the same foothold to the last bit (``math.hypot`` and the
+        compiled ``hypot`` round differently).
+        """
+        young = [leg for leg, (down, works, u) in enumerate(zip(
+            walk.contact.tolist(), walk.active.tolist(), walk.phase.tolist(), strict=True))
+            if not down and works and u < 0.5]
+        if not young:
+            return
+        command = walk.command.tolist()
+        along = self._along
+        for leg in young:
+            direction = _chord_direction(command, *walk.neutral[leg, :2].tolist())
+            along[leg] = (math.nan, math.nan) if direction is None else direction
+        p = self.params
+        replan_flat(walk.leg_params, self.robot._boundary_params, walk.contact, walk.active,
+                    walk.phase, walk.neutral, -float(walk.pose[2]), along, self._offsets,
+                    rule.centred_only, rule.max_half, p.chord_span, p.lift_height,
+                    p.lookahead_step, p.lookahead_tolerance, p.foothold_margin, p.short_stance,
+                    walk.swing_body, walk.command, self.robot.servo_speed, p.min_swing_time,
+                    p.swing_samples, p.rise_fraction, self._bases, self._half, self._touch,
+                    self._halves, walk.target_body, walk.swing_lift)

@@ -20,7 +20,8 @@ from __future__ import annotations
 import numpy as np
 
 from ..robot import Robot
-from .footholds import ChordRule, Footholds
+from .foothold_search import ChordRule
+from .footholds import Footholds
 from .params import ResolvedGaitParams
 from .stability import margin
 from .swing import start_swing

@@ -1,0 +1,292 @@
+"""The foothold search's compiled parts: a band of chords, its candidates, the best of them.
+
+For a leg about to swing (:meth:`.footholds.Footholds.choose`), chords of
+the workspace parallel to the stance foot's motion at its neutral point are
+measured across a band around that point (:func:`chord_halves`, by the
+closed-form exits of :mod:`pentapod_kin._core._exit`); a :class:`ChordRule`
+says how much of each chord a stance may take; each chord gives two
+candidate footholds (:func:`foothold_candidates`), and the one whose next
+stance has the best duty factor wins (:func:`best_duty`, or on level ground
+:func:`best_flat_foothold`, which times few swings in full). On level ground
+the whole search is one call (:func:`flat_foothold`), and the re-plan of
+every young swing another (:func:`replan_flat`).
+"""
+
+from __future__ import annotations
+
+import math
+from typing import NamedTuple
+
+import numpy as np
+from numba import njit
+from numpy.typing import NDArray
+
+from .._core._boundary import room_along, solve_foot
+from .._core._config import JIT
+from .._core._exit import MAX_EVENTS
+from .swing import path_angle, path_point, swing_time
+
+__all__ = [
+    "STILL",
+    "ChordRule",
+    "apply_chord_rule",
+    "best_duty",
+    "best_flat_foothold",
+    "chord_halves",
+    "flat_foothold",
+    "foot_velocity",
+    "foothold_candidates",
+    "replan_flat",
+    "stance_foot_velocity",
+    "stance_time",
+]
+
+#: Foot speeds below this (m/s) count as standing still for the look-ahead.
+STILL = 1e-9
+
+class ChordRule(NamedTuple):
+    """How long a stance each chord of a foothold band may take, of what it allows.
+
+    The free gait takes all of it on every chord; the crawl only the centred
+    chord's (``centred_only``), at most ``max_half`` each side.
+    """
+
+    centred_only: bool
+    max_half: float
+
+
+@njit(**JIT)
+def apply_chord_rule(half: NDArray[np.float64], offsets: NDArray[np.float64],
+                     centred_only: bool, max_half: float) -> bool:
+    """Apply a :class:`ChordRule` to the half-stances ``half`` in place; True if any is > 0.
+
+    A chord the rule leaves out gets -1; NaN stays NaN.
+    """
+    usable = False
+    for i in range(half.size):
+        if centred_only and offsets[i] != 0.0:
+            half[i] = -1.0
+        elif half[i] > max_half:
+            half[i] = max_half
+        usable |= half[i] > 0.0
+    return usable
+
+
+def stance_foot_velocity(vx: float, vy: float, wz: float, x: float,
+                         y: float) -> tuple[float, float]:
+    """Velocity (body frame) of a stance foot at ``(x, y)`` under the twist ``(vx, vy, wz)``."""
+    return -vx + wz * y, -vy - wz * x
+
+
+#: :func:`stance_foot_velocity` compiled, for the kernels (inlined into each).
+foot_velocity = njit(inline="always", **JIT)(stance_foot_velocity)
+
+
+@njit(inline="always", **JIT)
+def stance_time(half: float, x: float, y: float, vx: float, vy: float, wz: float) -> float:
+    """Seconds of a stance ``2 half`` long whose rear end is at ``(x, y)`` under the twist."""
+    return 2.0 * half / max(np.hypot(*foot_velocity(vx, vy, wz, x, y)), STILL)
+
+
+@njit(inline="always", **JIT)
+def _nan_min(a: float, b: float) -> float:
+    """``np.minimum`` of two floats: NaN if either is."""
+    return a if math.isnan(a) or a < b else b
+
+
+@njit(**JIT)
+def chord_halves(p: NDArray[np.float64], q: NDArray[np.float64], leg: int,
+                 neutral: NDArray[np.float64], along: NDArray[np.float64],
+                 offsets: NDArray[np.float64], span: float, lift: float, step: float,
+                 tol: float, foothold_margin: float, bases: NDArray[np.float64],
+                 half: NDArray[np.float64], centred_only: bool = False) -> None:
+    """Half-stance each chord of a foothold band allows, for :meth:`Footholds.choose`.
+
+    Chord ``i`` runs along the unit ``along`` through ``bases[i]``, the
+    body-frame ``neutral`` point moved ``span * offsets[i]`` across; its
+    half-stance is the least boundary distance from the base forwards and
+    backwards, at ground height and at ``lift`` above, less
+    ``foothold_margin`` (NaN where a distance is). With ``centred_only``
+    (the crawl's :class:`ChordRule`, which keeps no other) only the centred
+    chord is measured, the others get -1.
+    """
+    ax, ay = along[0], along[1]
+    cx, cy = -ay, ax
+    events = np.empty(MAX_EVENTS)
+    for i in range(offsets.size):
+        shift = span * offsets[i]
+        bx = neutral[0] + shift * cx
+        by = neutral[1] + shift * cy
+        bases[i, 0], bases[i, 1] = bx, by
+        if centred_only and offsets[i] != 0.0:
+            half[i] = -1.0
+            continue
+        room = math.inf
+        for height, sign in ((0.0, 1.0), (0.0, -1.0), (lift, 1.0), (lift, -1.0)):
+            room = _nan_min(room, room_along(
+                bx, by, neutral[2] + height, sign * ax, sign * ay, p, q, leg, step, tol, events))
+        half[i] = room - foothold_margin
+
+
+@njit(**JIT)
+def foothold_candidates(half: NDArray[np.float64], bases: NDArray[np.float64],
+                        along: NDArray[np.float64], ground: float, short: float,
+                        touch: NDArray[np.float64], halves: NDArray[np.float64]) -> None:
+    """Rear ends ``touch`` ``(2 K, 3)`` of the stances centred on each chord's base.
+
+    The first ``K`` stances are the chords' full ``half`` each side, the
+    others ``short`` of it; ``halves`` gets the half-stance of each.
+    """
+    k = half.size
+    for i in range(2 * k):
+        h = half[i] if i < k else short * half[i - k]
+        halves[i] = h
+        touch[i, 0] = bases[i % k, 0] - h * along[0]
+        touch[i, 1] = bases[i % k, 1] - h * along[1]
+        touch[i, 2] = ground
+
+
+@njit(**JIT)
+def best_duty(halves: NDArray[np.float64], touch: NDArray[np.float64],
+              swing: NDArray[np.float64], level: NDArray[np.bool_],
+              command: NDArray[np.float64]) -> int:
+    """Index of the candidate foothold with the best duty factor, or -1 if none is fit.
+
+    A candidate is fit with a positive half-stance and swing time and
+    ``level``; its duty factor is its stance time (twice the half-stance
+    over the stance feet's speed there under ``command``) over that plus
+    its swing time. Ties go to the first, as ``np.argmax``.
+    """
+    vx, vy, wz = command[0], command[1], command[2]
+    best, best_duty = -1, -math.inf
+    for i in range(halves.size):
+        if not (halves[i] > 0.0 and swing[i] > 0.0 and level[i]):
+            continue
+        stance = stance_time(halves[i], touch[i, 0], touch[i, 1], vx, vy, wz)
+        duty = stance / (stance + swing[i])
+        if math.isnan(duty):
+            return -1
+        if duty > best_duty:
+            best, best_duty = i, duty
+    return best if math.isfinite(best_duty) else -1
+
+
+#: Relative slack on the bounds of :func:`best_flat_foothold`, far above
+#: rounding: a bound may only ever skip a swing that cannot win.
+_BOUND_SLACK = 1e-9
+
+
+@njit(**JIT)
+def best_flat_foothold(p: NDArray[np.float64], leg: int, start: NDArray[np.float64],
+                       halves: NDArray[np.float64], touch: NDArray[np.float64],
+                       command: NDArray[np.float64], lift: float, servo_speed: float,
+                       min_time: float, samples: int, rise: float) -> tuple[int, float]:
+    """:func:`best_duty` of :func:`~.swing.swing_times` from ``start``, on level ground.
+
+    Returns the index and that swing's time (``-1, -1.0`` if none is fit).
+    The same index and time, timing few swings in full: candidates are taken longest
+    stance first; one whose duty factor cannot beat the best so far even
+    with the shortest swing ends the search; the joint changes between five
+    of the path's samples (rise, middle, descent) bound a swing's time from
+    below and skip it, and a full timing stops once it is too slow to win.
+    """
+    vx, vy, wz = command[0], command[1], command[2]
+    n = halves.size
+    stance = np.empty(n)
+    for i in range(n):
+        stance[i] = (stance_time(halves[i], touch[i, 0], touch[i, 1], vx, vy, wz)
+                     if halves[i] > 0.0 else -1.0)
+    theta, phi, alpha, ok = solve_foot(start[0], start[1], start[2], p, leg)
+    if not ok:  # every path starts outside the workspace
+        return -1, -1.0
+    marks = (int(math.ceil(rise * samples)), samples // 2,
+             int(math.floor((1.0 - rise) * samples)), samples)
+    best, best_duty, best_time = -1, -math.inf, -1.0
+    for i in np.argsort(-stance, kind="mergesort"):
+        s = stance[i]
+        if not s > 0.0 or s / (s + min_time) < best_duty:
+            break  # sorted: no later candidate can win either
+        low, fit, q0, q1, q2 = 0.0, True, theta, phi, alpha
+        for m in marks:
+            a, b, c, ok = solve_foot(*path_point(start, touch[i], lift, m / samples, rise),
+                                     p, leg)
+            fit &= ok
+            low += max(abs(a - q0), max(abs(b - q1), abs(c - q2)))
+            q0, q1, q2 = a, b, c
+        if not fit:
+            continue
+        if s / (s + max(low * (1.0 - _BOUND_SLACK) / servo_speed, min_time)) < best_duty:
+            continue
+        budget = (math.inf if best < 0 else
+                  s * (1.0 - best_duty) / best_duty * servo_speed * (1.0 + _BOUND_SLACK))
+        total = path_angle(p, leg, start, touch[i], lift, samples, rise, budget)
+        if not 0.0 <= total < math.inf:
+            continue
+        seconds = max(total / servo_speed, min_time)
+        duty = s / (s + seconds)
+        if duty > best_duty or (duty == best_duty and i < best):
+            best, best_duty, best_time = i, duty, seconds
+    return best, best_time
+
+
+@njit(**JIT)
+def flat_foothold(p: NDArray[np.float64], q: NDArray[np.float64], leg: int,
+                  neutral: NDArray[np.float64], along: NDArray[np.float64],
+                  offsets: NDArray[np.float64], centred_only: bool, max_half: float,
+                  span: float, lift: float, step: float, tol: float, foothold_margin: float,
+                  short: float, start: NDArray[np.float64], command: NDArray[np.float64],
+                  servo_speed: float, min_time: float, samples: int, rise: float,
+                  bases: NDArray[np.float64], half: NDArray[np.float64],
+                  touch: NDArray[np.float64], halves: NDArray[np.float64]) -> tuple[int, float]:
+    """:meth:`Footholds.choose`'s search on level ground, in one call.
+
+    :func:`chord_halves`, the rule, :func:`foothold_candidates` (into
+    ``touch``) and :func:`best_flat_foothold`: the index of the foothold in
+    ``touch`` and its swing time, or ``-1, -1.0`` if none is fit.
+    """
+    chord_halves(p, q, leg, neutral, along, offsets, span, lift, step, tol, foothold_margin,
+                 bases, half, centred_only)
+    if not apply_chord_rule(half, offsets, centred_only, max_half):
+        return -1, -1.0
+    foothold_candidates(half, bases, along, neutral[2], short, touch, halves)
+    return best_flat_foothold(p, leg, start, halves, touch, command, lift, servo_speed,
+                              min_time, samples, rise)
+
+
+@njit(**JIT)
+def replan_flat(p: NDArray[np.float64], q: NDArray[np.float64], contact: NDArray[np.bool_],
+                active: NDArray[np.bool_], phase: NDArray[np.float64],
+                neutral: NDArray[np.float64], ground: float, along: NDArray[np.float64],
+                offsets: NDArray[np.float64], centred_only: bool, max_half: float,
+                span: float, lift: float, step: float, tol: float, foothold_margin: float,
+                short: float, swing_body: NDArray[np.float64], command: NDArray[np.float64],
+                servo_speed: float, min_time: float, samples: int, rise: float,
+                bases: NDArray[np.float64], half: NDArray[np.float64],
+                touch: NDArray[np.float64], halves: NDArray[np.float64],
+                target_body: NDArray[np.float64], swing_lift: NDArray[np.float64]) -> None:
+    """:meth:`Footholds.replan` on level ground, every young swing in one call.
+
+    A swing is young before phase 0.5. Its foothold is :func:`flat_foothold`'s
+    from ``neutral[leg]`` at ``ground`` height along ``along[leg]`` (NaN for a
+    foot that stands still: the neutral point), kept with swing height
+    ``lift`` if the swing there is in reach.
+    """
+    point = np.empty(3)
+    for leg in range(contact.size):
+        if contact[leg] or not active[leg] or not phase[leg] < 0.5:
+            continue
+        point[0], point[1], point[2] = neutral[leg, 0], neutral[leg, 1], ground
+        best, seconds = -1, -1.0
+        if not math.isnan(along[leg, 0]):
+            best, seconds = flat_foothold(p, q, leg, point, along[leg], offsets, centred_only,
+                                          max_half, span, lift, step, tol, foothold_margin,
+                                          short, swing_body[leg], command, servo_speed,
+                                          min_time, samples, rise, bases, half, touch, halves)
+        target = touch[best] if best >= 0 else point
+        if best < 0:
+            seconds = swing_time(p, leg, swing_body[leg], point, lift, servo_speed, min_time,
+                                 samples, rise)
+        if seconds >= 0.0:
+            target_body[leg, 0], target_body[leg, 1], target_body[leg, 2] = (
+                target[0], target[1], target[2])
+            swing_lift[leg] = lift
