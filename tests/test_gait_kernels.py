@@ -185,7 +185,7 @@ def test_the_level_ground_replan_chooses_each_young_swing_as_choose_does(ticks, 
     # of choose and swing_time, leg by leg, bit for bit
     planner = Planner(ROBOT, 0.01)
     pose = (0.0, 0.01, -0.01, 0.05, -0.05, 0.1) if posed else None
-    for k in range(ticks):
+    for _ in range(ticks):
         planner.step((0.1, 0.04, 0.3), pose=pose)
     walk, footholds = planner._walk, planner._footholds
     walk.command = np.array(command)
