@@ -93,6 +93,10 @@ def _swing_way(p: _F, leg: int, swing_body: _F, target_body: _F, lift: float) ->
     x, y, z = swing_body[leg, 0], swing_body[leg, 1], swing_body[leg, 2]
     tx, ty, tz = target_body[leg, 0], target_body[leg, 1], target_body[leg, 2]
     dx, dy, dz = tx - x, ty - y, tz - z
+    # the point over the target at full height starts the way down: not known
+    # to be in reach, as the swing foot that starts the straight way is
+    if not solve_foot(tx, ty, tz + lift, p, leg)[3]:
+        return False
     for i in range(1, _WAY_SAMPLES + 1):
         g = i / _WAY_SAMPLES
         if not (solve_foot(x + g * dx, y + g * dy, z + g * dz, p, leg)[3]
