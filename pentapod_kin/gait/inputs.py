@@ -1,4 +1,4 @@
-"""The planner's checks of what it is given each call: a command, a pose, an offset.
+"""The planner's checks of what it is given each call: a command, a pose, an offset, a tilt.
 
 Each returns the value as a float64 array, or raises ``ValueError`` with one
 line naming what was received.
@@ -11,7 +11,7 @@ from typing import Any
 
 import numpy as np
 
-__all__ = ["as_command", "as_pose", "as_six"]
+__all__ = ["as_command", "as_numbers", "as_pose"]
 
 
 def as_command(command: Any) -> np.ndarray:
@@ -32,15 +32,19 @@ def as_command(command: Any) -> np.ndarray:
 
 def as_pose(value: Any, name: str) -> np.ndarray:
     """``value`` as a finite float64 ``(6,)`` body pose, else ValueError naming ``name``."""
-    return as_six(value, name, "x, y, z, roll, pitch, yaw")
+    return as_numbers(value, name, "x, y, z, roll, pitch, yaw")
 
 
-def as_six(value: Any, name: str, labels: str) -> np.ndarray:
-    """``value`` as six finite float64 numbers, else ValueError naming ``name`` and ``labels``."""
+def as_numbers(value: Any, name: str, labels: str) -> np.ndarray:
+    """``value`` as finite float64 numbers, one per comma-separated name in ``labels``.
+
+    Else ValueError naming ``name``, the labels and what was received.
+    """
+    count = labels.count(",") + 1
     try:
-        six = np.array(value, dtype=np.float64)
+        numbers = np.array(value, dtype=np.float64)
     except (TypeError, ValueError) as exc:
         raise ValueError(f"{name} must be ({labels}) real numbers, got {value!r:.80}") from exc
-    if six.shape != (6,) or not np.isfinite(six).all():
-        raise ValueError(f"{name} must be 6 finite numbers ({labels}), got {value!r:.80}")
-    return six
+    if numbers.shape != (count,) or not np.isfinite(numbers).all():
+        raise ValueError(f"{name} must be {count} finite numbers ({labels}), got {value!r:.80}")
+    return numbers

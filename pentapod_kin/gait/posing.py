@@ -34,7 +34,7 @@ from .._core._params import N_POSED_PARAMS, PARAM_POSE
 from ..frames import pose_rotation
 from ..robot import Robot
 from .footholds import liftable
-from .inputs import as_six
+from .inputs import as_numbers
 from .params import ResolvedGaitParams
 
 __all__ = ["Posing", "as_offset", "compose", "set_offset"]
@@ -49,7 +49,7 @@ def as_offset(value: Any, name: str = "pose") -> np.ndarray:
     Six finite numbers ``(dx, dy, dz, roll, pitch, yaw)``, metres and radians,
     with ``|roll|, |pitch| < pi/2`` and ``|yaw| <= pi``.
     """
-    o = as_six(value, name, "dx, dy, dz, roll, pitch, yaw")
+    o = as_numbers(value, name, "dx, dy, dz, roll, pitch, yaw")
     if np.abs(o[3:5]).max() > MAX_TILT or abs(o[5]) > math.pi:
         raise ValueError(f"{name} must have |roll| and |pitch| below pi/2 and |yaw| at most "
                          f"pi, got {o.tolist()}")

@@ -21,6 +21,7 @@ from typing import Any
 import numpy as np
 
 from ..frames import pose_rotation
+from .inputs import as_numbers
 from .posing import MAX_TILT
 from .walk import Walk
 
@@ -32,12 +33,7 @@ def as_tilt(value: Any) -> np.ndarray:
 
     Two finite numbers, radians, each of magnitude below pi/2.
     """
-    try:
-        tilt = np.array(value, dtype=np.float64)
-    except (TypeError, ValueError) as exc:
-        raise ValueError(f"tilt must be (roll, pitch) real numbers, got {value!r:.80}") from exc
-    if tilt.shape != (2,) or not np.isfinite(tilt).all():
-        raise ValueError(f"tilt must be 2 finite numbers (roll, pitch), got {value!r:.80}")
+    tilt = as_numbers(value, "tilt", "roll, pitch")
     if np.abs(tilt).max() > MAX_TILT:
         raise ValueError(f"tilt must have |roll| and |pitch| below pi/2, got {tilt.tolist()}")
     return tilt
