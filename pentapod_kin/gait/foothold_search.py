@@ -35,6 +35,7 @@ __all__ = [
     "chord_halves",
     "flat_foothold",
     "foot_velocity",
+    "foothold_band",
     "foothold_candidates",
     "replan_flat",
     "stance_foot_velocity",
@@ -43,6 +44,7 @@ __all__ = [
 
 #: Foot speeds below this (m/s) count as standing still for the look-ahead.
 STILL = 1e-9
+
 
 class ChordRule(NamedTuple):
     """How long a stance each chord of a foothold band may take, of what it allows.
@@ -230,6 +232,27 @@ def best_flat_foothold(p: NDArray[np.float64], leg: int, start: NDArray[np.float
 
 
 @njit(**JIT)
+def foothold_band(p: NDArray[np.float64], q: NDArray[np.float64], leg: int,
+                  neutral: NDArray[np.float64], along: NDArray[np.float64],
+                  offsets: NDArray[np.float64], centred_only: bool, max_half: float,
+                  span: float, lift: float, step: float, tol: float, foothold_margin: float,
+                  short: float, bases: NDArray[np.float64], half: NDArray[np.float64],
+                  touch: NDArray[np.float64], halves: NDArray[np.float64]) -> bool:
+    """Write a band's candidate footholds (body frame, ``neutral``'s height); False if none.
+
+    :func:`chord_halves`, the :class:`ChordRule` ``(centred_only, max_half)``
+    and :func:`foothold_candidates` (each chord's full centred stance, and a
+    shorter one nearer its centre) into ``touch`` and ``halves``.
+    """
+    chord_halves(p, q, leg, neutral, along, offsets, span, lift, step, tol, foothold_margin,
+                 bases, half, centred_only)
+    if not apply_chord_rule(half, offsets, centred_only, max_half):
+        return False
+    foothold_candidates(half, bases, along, neutral[2], short, touch, halves)
+    return True
+
+
+@njit(**JIT)
 def flat_foothold(p: NDArray[np.float64], q: NDArray[np.float64], leg: int,
                   neutral: NDArray[np.float64], along: NDArray[np.float64],
                   offsets: NDArray[np.float64], centred_only: bool, max_half: float,
@@ -240,15 +263,12 @@ def flat_foothold(p: NDArray[np.float64], q: NDArray[np.float64], leg: int,
                   touch: NDArray[np.float64], halves: NDArray[np.float64]) -> tuple[int, float]:
     """:meth:`Footholds.choose`'s search on level ground, in one call.
 
-    :func:`chord_halves`, the rule, :func:`foothold_candidates` (into
-    ``touch``) and :func:`best_flat_foothold`: the index of the foothold in
-    ``touch`` and its swing time, or ``-1, -1.0`` if none is fit.
+    :func:`foothold_band` and :func:`best_flat_foothold`: the index of the
+    foothold in ``touch`` and its swing time, or ``-1, -1.0`` if none is fit.
     """
-    chord_halves(p, q, leg, neutral, along, offsets, span, lift, step, tol, foothold_margin,
-                 bases, half, centred_only)
-    if not apply_chord_rule(half, offsets, centred_only, max_half):
+    if not foothold_band(p, q, leg, neutral, along, offsets, centred_only, max_half, span,
+                         lift, step, tol, foothold_margin, short, bases, half, touch, halves):
         return -1, -1.0
-    foothold_candidates(half, bases, along, neutral[2], short, touch, halves)
     return best_flat_foothold(p, leg, start, halves, touch, command, lift, servo_speed,
                               min_time, samples, rise)
 
@@ -282,8 +302,10 @@ def replan_flat(p: NDArray[np.float64], q: NDArray[np.float64], contact: NDArray
                                           max_half, span, lift, step, tol, foothold_margin,
                                           short, swing_body[leg], command, servo_speed,
                                           min_time, samples, rise, bases, half, touch, halves)
-        target = touch[best] if best >= 0 else point
-        if best < 0:
+        if best >= 0:
+            target = touch[best]
+        else:  # the neutral point, not timed by the search
+            target = point
             seconds = swing_time(p, leg, swing_body[leg], point, lift, servo_speed, min_time,
                                  samples, rise)
         if seconds >= 0.0:

@@ -28,12 +28,10 @@ from ..robot import Robot
 from .foothold_search import (
     STILL,
     ChordRule,
-    apply_chord_rule,
     best_duty,
-    chord_halves,
     flat_foothold,
     foot_velocity,
-    foothold_candidates,
+    foothold_band,
     replan_flat,
     stance_foot_velocity,
 )
@@ -117,6 +115,12 @@ class Footholds:
         self._along = np.empty((robot.n_legs, 2))
         self._halves = np.empty(2 * params.chord_count)
         self._swing = np.empty(2 * params.chord_count)
+        # the search's arguments that stay: the band's sizes, the swing timing, the buffers
+        self._band = (params.chord_span, params.lift_height, params.lookahead_step,
+                      params.lookahead_tolerance, params.foothold_margin, params.short_stance)
+        self._timing = (robot.servo_speed, params.min_swing_time, params.swing_samples,
+                        params.rise_fraction)
+        self._buffers = (self._bases, self._half, self._touch, self._halves)
         self._support_points: list[np.ndarray] = []
 
     def find_support_points(self, neutral: np.ndarray) -> None:
@@ -152,8 +156,7 @@ class Footholds:
     def swing_time(self, walk: Walk, leg: int, target: np.ndarray, lift: float) -> float:
         """Seconds a swing of ``leg`` to ``target`` (body frame) takes; -1 if out of reach."""
         return swing_time(walk.leg_params, leg, walk.swing_start(leg), target, lift,
-                          self.robot.servo_speed, self.params.min_swing_time,
-                          self.params.swing_samples, self.params.rise_fraction)
+                          *self._timing)
 
     def neutral(self, walk: Walk, leg: int) -> np.ndarray:
         """Return the neutral point of ``leg`` on the ground, body frame."""
@@ -202,28 +205,19 @@ class Footholds:
         if direction is None:
             return neutral, None
         along = np.array(direction)
-        bases, half, touch, halves = self._bases, self._half, self._touch, self._halves
+        touch, buffers = self._touch, self._buffers
+        band = (walk.leg_params, self.robot._boundary_params, leg, neutral, along,
+                self._offsets, *rule, *self._band)
         start = walk.swing_start(leg)
         if self.ground.flat:
-            best, seconds = flat_foothold(
-                walk.leg_params, self.robot._boundary_params, leg, neutral, along,
-                self._offsets, rule.centred_only, rule.max_half, p.chord_span, p.lift_height,
-                p.lookahead_step, p.lookahead_tolerance, p.foothold_margin, p.short_stance,
-                start, command, self.robot.servo_speed, p.min_swing_time, p.swing_samples,
-                p.rise_fraction, bases, half, touch, halves)
+            best, seconds = flat_foothold(*band, start, command, *self._timing, *buffers)
             return (touch[best].copy(), seconds) if best >= 0 else (neutral, None)
-        chord_halves(walk.leg_params, self.robot._boundary_params, leg, neutral, along,
-                     self._offsets, p.chord_span, p.lift_height, p.lookahead_step,
-                     p.lookahead_tolerance, p.foothold_margin, bases, half, rule.centred_only)
-        if not apply_chord_rule(half, self._offsets, rule.centred_only, rule.max_half):
+        if not foothold_band(*band, *buffers):
             return neutral, None
-        # each chord's full centred stance, and a shorter one nearer its centre
-        foothold_candidates(half, bases, along, neutral[2], p.short_stance, touch, halves)
         touch = self.ground.body(walk.pose, touch)
         swing = self._swing
-        swing_times(walk.leg_params, leg, start, touch, p.lift_height, self.robot.servo_speed,
-                    p.min_swing_time, p.swing_samples, p.rise_fraction, swing)
-        best = best_duty(halves, touch, swing, self._level(walk, touch, swing), command)
+        swing_times(walk.leg_params, leg, start, touch, p.lift_height, *self._timing, swing)
+        best = best_duty(self._halves, touch, swing, self._level(walk, touch, swing), command)
         return (touch[best], None) if best >= 0 else (neutral, None)
 
     def supporting(self, walk: Walk, leg: int, stuck: int) -> np.ndarray | None:
@@ -287,11 +281,7 @@ class Footholds:
         for leg in young:
             direction = _chord_direction(command, *walk.neutral[leg, :2].tolist())
             along[leg] = (math.nan, math.nan) if direction is None else direction
-        p = self.params
         replan_flat(walk.leg_params, self.robot._boundary_params, walk.contact, walk.active,
                     walk.phase, walk.neutral, -float(walk.pose[2]), along, self._offsets,
-                    rule.centred_only, rule.max_half, p.chord_span, p.lift_height,
-                    p.lookahead_step, p.lookahead_tolerance, p.foothold_margin, p.short_stance,
-                    walk.swing_body, walk.command, self.robot.servo_speed, p.min_swing_time,
-                    p.swing_samples, p.rise_fraction, self._bases, self._half, self._touch,
-                    self._halves, walk.target_body, walk.swing_lift)
+                    *rule, *self._band, walk.swing_body, walk.command, *self._timing,
+                    *self._buffers, walk.target_body, walk.swing_lift)
