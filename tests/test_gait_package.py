@@ -270,15 +270,19 @@ def test_body_kernel_matches_reference(seed):
     n = ROBOT.n_legs
     none = np.zeros(n, dtype=bool)
     max_step = ROBOT.servo_speed * DT
-    new_pose, new_angles = np.empty(6), np.empty((n, 3))
+    new_pose, new_angles, velocity = np.empty(6), np.empty((n, 3)), np.empty(3)
+    # mid-swing phases: no swing foot is held over a point in the world
+    phase = np.full(n, 0.5)
     # not posed: zero offset and step; the kernel wants writable parameters
     scale = body_kernel(ROBOT._params.copy(), pose, twist, np.zeros(3), np.zeros(6),
                         np.zeros(6), DT, feet, contact, angles, max_step, 0.01, 0.013, 0.03,
-                        target, target.copy(), none, none.copy(), feet.copy(),
-                        np.ones(n, dtype=bool), np.zeros(3), 0.0, 12, new_pose, new_angles)
+                        target, target.copy(), none, phase, 0.15, feet.copy(),
+                        np.ones(n, dtype=bool), np.zeros(3), 0.0, 12, new_pose, new_angles,
+                        velocity)
     want = reference.body_scale(ROBOT, pose, twist, DT, feet, contact, angles, max_step, 0.01,
                                 0.03, 12)
     assert scale == want
+    assert np.array_equal(velocity, scale * twist)
 
 
 @settings(max_examples=200, deadline=None, derandomize=True)

@@ -28,7 +28,7 @@ from .._core._frames import integrate, rotation_rows, to_body, to_world
 from .._core._params import N_PARAMS
 from .posing import set_offset
 from .stability import due_margins, landed_feet, margin
-from .swing import solve_within
+from .swing import solve_within, swing_masks
 
 __all__: list[str] = []
 
@@ -188,8 +188,9 @@ def feasible(p: _F, pose: _F, twist: _F, settle: _F, offset: _F, step: _F, scale
 def body_kernel(p: _F, pose: _F, twist: _F, settle: _F, offset: _F, step: _F, dt: float,
                 feet: _F, stance: _B, prev: _F, max_step: float, min_margin: float,
                 lift_margin: float, lift: float, target_body: _F, swing_body: _F, due: _B,
-                held: _B, held_world: _F, active: _B, com_body: _F, brake: float,
-                bisections: int, new_pose: _F, angles: _F) -> float:
+                phase: _F, rise: float, target_world: _F, active: _B, com_body: _F,
+                brake: float, bisections: int, new_pose: _F, angles: _F,
+                velocity: _F) -> float:
     """Largest scale in [0, 1] of ``twist`` this tick that keeps every limit.
 
     ``settle`` is the change of body height, roll and pitch asked this tick
@@ -203,18 +204,24 @@ def body_kernel(p: _F, pose: _F, twist: _F, settle: _F, offset: _F, step: _F, dt
     ``max_step`` of its previous angles and reachable at ``lift`` above
     itself; the stance margin at least ``min_margin``; every ``due`` stance
     leg (the next to step) liftable with ``lift_margin`` once the swing feet
-    have landed on their targets; every ``held`` swing foot (kept over a
-    point in the world: lift-off while rising, touchdown while lowered)
-    able to reach that point ``held_world`` and to stay where it is in the
-    world within ``max_step``. A limit already broken may not get worse.
+    have landed on their targets; every held swing foot (kept over a point
+    in the world, :func:`~.swing.swing_masks` of ``phase`` and ``rise``:
+    where it is while rising, its touchdown point ``target_world`` while
+    lowered) able to reach that point and to stay where it is in the world
+    within ``max_step``. A limit already broken may not get worse.
     Swing feet are carried by the body (posed, each swing foot ``swing_body``
     must stay within ``max_step`` of its angles and, if its ways to its target
     are in reach, straight there and down onto it from ``lift`` above, keep
     them so).
-    Writes the pose reached and the joint angles there. Scale 0 (standing)
-    always works when the previous tick was feasible.
+    Writes the pose reached, the joint angles there and the body velocity
+    achieved (the scale times ``twist``). Scale 0 (standing) always works
+    when the previous tick was feasible.
     """
     n = feet.shape[0]
+    # the held swing feet and their points, as the swing kernel holds them
+    masks, held_world = np.empty((4, n), dtype=np.bool_), np.empty((n, 3))
+    swing_masks(stance, active, phase, rise, feet, target_world, masks, held_world)
+    held = masks[2]
     landed = np.empty((n, 3))
     margins = np.empty(n)
     # the limits a leg keeps if it keeps them now: a stance foot liftable, a
@@ -262,14 +269,17 @@ def body_kernel(p: _F, pose: _F, twist: _F, settle: _F, offset: _F, step: _F, dt
                     high = mid
             settle[:] = low * asked
             step[:] = low * asked_step
-    if fits(1.0, floor):
-        return 1.0
-    low, high = 0.0, 1.0
-    for _ in range(bisections):
-        mid = 0.5 * (low + high)
-        if fits(mid, floor):
-            low = mid
-        else:
-            high = mid
-    fits(low, -math.inf)
-    return low
+    scale = 1.0
+    if not fits(1.0, floor):
+        low, high = 0.0, 1.0
+        for _ in range(bisections):
+            mid = 0.5 * (low + high)
+            if fits(mid, floor):
+                low = mid
+            else:
+                high = mid
+        fits(low, -math.inf)
+        scale = low
+    for k in range(3):
+        velocity[k] = scale * twist[k]
+    return scale

@@ -45,12 +45,11 @@ from .stability import margin
 from .state import GaitState
 from .stepping import FreeGait, Stepping
 from .swing import (
-    held,
     hold_in_world,
     probe_down,
     sense_touchdown,
     solve_one,
-    swing_kernel,
+    swing_tick,
 )
 from .tilt import as_tilt, ease_heights, place_by_tilt
 from .walk import Walk
@@ -429,29 +428,28 @@ command_timeout, touchdown_speed : optional
         if self._settling or sensed is not None:
             self._settle_body()
         # low swing feet are held over the ground: no scuff at lift-off or touchdown
-        held_feet, held_world = held(w, rise)
         w.scale = body_kernel(
             w.leg_params, w.pose, twist, w.settle, posing.offset, posing.step, self._dt,
             w.feet, w.contact, w.angles, self._max_step, p.min_margin,
             p.min_margin + p.lift_margin_buffer, p.lift_height, w.target_body, w.swing_body,
-            self._stepping.due, held_feet, held_world, w.active, w.com_body, self._brake,
-            p.bisections, self._next_pose, self._next_angles,
+            self._stepping.due, w.phase, rise, w.target_world, w.active, w.com_body,
+            self._brake, p.bisections, self._next_pose, self._next_angles, w.velocity,
         )
         w.pose, self._next_pose = self._next_pose, w.pose
         if posing.achieve():
             # the posed legs reach elsewhere: neutral points and young swings follow
             posing.neutral(p, w.neutral)
             self._footholds.replan(w, self._stepping.chord_rule)
-        w.velocity = w.scale * twist
-        if not w.all_down():
-            hold_in_world(w, self._ground, rise)
         if sensed is not None:
             self._was_contact[:] = w.contact
-        swing_kernel(
-            w.leg_params, w.pose, w.feet, w.swing_body, w.contact, w.phase,
-            w.target_body, w.start_z, w.swing_lift, self._du_max, w.angles, self._max_step,
+        level = self._ground.flat
+        if not (level or w.all_down()):
+            hold_in_world(w, self._ground, rise)
+        w.margin = swing_tick(
+            w.leg_params, w.pose, w.feet, w.swing_body, w.contact, w.phase, w.target_body,
+            w.target_world, w.start_z, w.swing_lift, self._du_max, w.angles, self._max_step,
             math.inf if sensed is None else p.touchdown_speed * self._dt, w.active, rise,
-            p.bisections, self._next_angles,
+            p.bisections, level, *w.com(), self._next_angles,
         )
         w.angles, self._next_angles = self._next_angles, w.angles
         if sensed is not None:
@@ -459,7 +457,8 @@ command_timeout, touchdown_speed : optional
                        p.touchdown_speed * self._dt)
         if tilt is not None:
             place_by_tilt(w, w.contact & ~down, posing.body(w.pose), tilt)
-        w.margin = float(margin(w.feet, w.contact, *w.com()))
+        if sensed is not None or tilt is not None:  # feet or contacts moved since
+            w.margin = float(margin(w.feet, w.contact, *w.com()))
         self.t += self._dt
 
     def _stance(self) -> np.ndarray:

@@ -21,6 +21,7 @@ from .._core._frames import rotation_rows, to_body, to_world
 from .._core._params import N_PARAMS
 from ..frames import pose_to_body, pose_to_world
 from .ground import Ground
+from .stability import margin
 from .walk import Walk
 
 __all__: list[str] = []
@@ -296,14 +297,23 @@ def _masks(walk: Walk, rise: float) -> tuple[np.ndarray, np.ndarray, int]:
     return out, points, moving
 
 
-def held(walk: Walk, rise: float) -> tuple[np.ndarray, np.ndarray]:
-    """Swing feet kept over a point in the world, and those points.
+@njit(**JIT)
+def swing_tick(p: _F, pose: _F, feet: _F, swing_body: _F, contact: _B, phase: _F,
+               target_body: _F, target_world: _F, start_z: _F, lift: _F, du_max: float,
+               prev: _F, max_step: float, max_drop: float, active: _B, rise: float,
+               bisections: int, level: bool, cx: float, cy: float, angles: _F) -> float:
+    """Move the swings for one tick in one call; return the stability margin after it.
 
-    A rising foot is kept over where it is, a lowered one over its
-    touchdown point (see :func:`hold_in_world`).
+    On ``level`` ground (flat, at ``z = 0``) :func:`hold_on_level_ground`
+    first (elsewhere the caller holds the swings, :func:`hold_in_world`);
+    then :func:`swing_kernel`; then the margin of the feet (the stance ones
+    with those that touched down) about the centre of mass ``(cx, cy)``.
     """
-    masks, points, _ = _masks(walk, rise)
-    return masks[2], points
+    if level:
+        hold_on_level_ground(pose, contact, active, phase, rise, target_body, target_world)
+    swing_kernel(p, pose, feet, swing_body, contact, phase, target_body, start_z, lift, du_max,
+                 prev, max_step, max_drop, active, rise, bisections, angles)
+    return margin(feet, contact, cx, cy)
 
 
 @njit(**JIT)
@@ -331,12 +341,9 @@ def hold_in_world(walk: Walk, ground: Ground, rise: float) -> None:
     rises): the body moving on neither scuffs it along the ground at
     lift-off or touchdown nor drags it into the side of a block. In
     between, the target moves with the body and stays on the ground under
-    it.
+    it. This is the uneven ground's; on level ground :func:`swing_tick`
+    holds them in its compiled pass (:func:`hold_on_level_ground`).
     """
-    if ground.flat:
-        hold_on_level_ground(walk.pose, walk.contact, walk.active, walk.phase, rise,
-                             walk.target_body, walk.target_world)
-        return
     masks, _, moving = _masks(walk, rise)
     if moving:
         walk.target_world[masks[3]] = ground.world(walk.pose, walk.target_body[masks[3]])
