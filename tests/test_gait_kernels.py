@@ -42,8 +42,8 @@ def feet_body(k):
 def test_stance_times_match_the_reference(k, command, only):
     fb = np.ascontiguousarray(feet_body(k))
     got = np.empty(ROBOT.n_legs)
-    stance_times(fb, np.array(command), only, ROBOT._params, ROBOT._boundary_params,
-                 P.lift_height, STEP, TOL, P.foothold_margin, got)
+    stance_times(WALK.body[k], WALK.feet[k], np.array(command), only, ROBOT._params,
+                 ROBOT._boundary_params, P.lift_height, STEP, TOL, P.foothold_margin, got)
     want = reference.stance_times(ROBOT, fb.tolist(), command, only, P.lift_height,
                                   P.foothold_margin)
     speed = np.hypot(-command[0] + command[2] * fb[:, 1], -command[1] - command[2] * fb[:, 0])

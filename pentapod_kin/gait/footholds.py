@@ -23,6 +23,7 @@ from numpy.typing import NDArray
 from .._core._boundary import room_along, solve_foot
 from .._core._config import JIT
 from .._core._exit import MAX_EVENTS
+from .._core._frames import rotation_rows, to_body
 from ..frames import pose_rotation
 from ..robot import Robot
 from .foothold_search import (
@@ -66,20 +67,23 @@ def liftable(p: NDArray[np.float64], leg: int, points: NDArray[np.float64], lift
 
 
 @njit(**JIT)
-def stance_times(feet_body: NDArray[np.float64], command: NDArray[np.float64], only: int,
-                 p: NDArray[np.float64], q: NDArray[np.float64], lift: float, step: float,
-                 tol: float, foothold_margin: float, out: NDArray[np.float64]) -> None:
-    """Seconds each body-frame stance foot can stay under ``command`` (inf if not moving).
+def stance_times(pose: NDArray[np.float64], feet: NDArray[np.float64],
+                 command: NDArray[np.float64], only: int, p: NDArray[np.float64],
+                 q: NDArray[np.float64], lift: float, step: float, tol: float,
+                 foothold_margin: float, out: NDArray[np.float64]) -> None:
+    """Seconds each stance foot (world ``feet``, body at ``pose``) can stay under ``command``.
 
-    The boundary distance along the foot's motion at ground height and at
-    ``lift`` above, the nearer less ``foothold_margin`` (at least 0), over
-    its speed. With ``only >= 0`` the other legs do not move (inf). ``q`` is
-    the robot's boundary table (``Robot._boundary_params``).
+    inf if the foot does not move. The boundary distance along the foot's
+    motion (body frame) at ground height and at ``lift`` above, the nearer
+    less ``foothold_margin`` (at least 0), over its speed. With
+    ``only >= 0`` the other legs do not move (inf). ``q`` is the robot's
+    boundary table (``Robot._boundary_params``).
     """
     vx, vy, wz = command[0], command[1], command[2]
     events = np.empty(MAX_EVENTS)
-    for leg in range(feet_body.shape[0]):
-        x, y, z = feet_body[leg, 0], feet_body[leg, 1], feet_body[leg, 2]
+    r = rotation_rows(pose[3], pose[4], pose[5])
+    for leg in range(feet.shape[0]):
+        x, y, z = to_body(r, pose, feet[leg, 0], feet[leg, 1], feet[leg, 2])
         mx, my = foot_velocity(vx, vy, wz, x, y) if only < 0 or leg == only else (0.0, 0.0)
         speed = np.hypot(mx, my)
         ground = room_along(x, y, z, mx, my, p, q, leg, step, tol, events)
@@ -148,7 +152,7 @@ class Footholds:
         """
         out = np.empty(walk.feet.shape[0])
         p = self.params
-        stance_times(walk.feet_body(), command, -1 if leg is None else leg, walk.leg_params,
+        stance_times(walk.pose, walk.feet, command, -1 if leg is None else leg, walk.leg_params,
                      self.robot._boundary_params, p.lift_height, p.lookahead_step,
                      p.lookahead_tolerance, p.foothold_margin, out)
         return out
