@@ -178,6 +178,33 @@ def best_duty(halves: NDArray[np.float64], touch: NDArray[np.float64],
 _BOUND_SLACK = 1e-9
 
 
+@njit(inline="always", **JIT)
+def _cannot_win(p: NDArray[np.float64], leg: int, start: NDArray[np.float64],
+                touch: NDArray[np.float64], lift: float, samples: int, rise: float,
+                marks: tuple[int, int, int, int], theta: float, phi: float, alpha: float,
+                stance: float, best_duty: float, servo_speed: float, min_time: float) -> bool:
+    """Whether the swing from ``start`` (angles ``theta, phi, alpha``) to ``touch`` can be skipped.
+
+    It can if the path leaves the workspace at one of its ``marks`` (samples)
+    or if the joint changes between the marks, summed, already make it too
+    slow to beat ``best_duty`` with a stance of ``stance`` seconds. The sum
+    only grows and bounds the swing's own from below, so it is checked after
+    each mark: most candidates go after a mark or two, and none that could
+    win does.
+    """
+    low, q0, q1, q2 = 0.0, theta, phi, alpha
+    for m in marks:
+        a, b, c, ok = solve_foot(*path_point(start, touch, lift, m / samples, rise), p, leg)
+        if not ok:
+            return True
+        low += max(abs(a - q0), max(abs(b - q1), abs(c - q2)))
+        if stance / (stance + max(low * (1.0 - _BOUND_SLACK) / servo_speed,
+                                  min_time)) < best_duty:
+            return True
+        q0, q1, q2 = a, b, c
+    return False
+
+
 @njit(**JIT)
 def best_flat_foothold(p: NDArray[np.float64], leg: int, start: NDArray[np.float64],
                        halves: NDArray[np.float64], touch: NDArray[np.float64],
@@ -190,7 +217,8 @@ def best_flat_foothold(p: NDArray[np.float64], leg: int, start: NDArray[np.float
     stance first; one whose duty factor cannot beat the best so far even
     with the shortest swing ends the search; the joint changes between five
     of the path's samples (rise, middle, descent) bound a swing's time from
-    below and skip it, and a full timing stops once it is too slow to win.
+    below and skip it (:func:`_cannot_win`), and a full timing stops once it
+    is too slow to win.
     """
     vx, vy, wz = command[0], command[1], command[2]
     n = halves.size
@@ -208,16 +236,8 @@ def best_flat_foothold(p: NDArray[np.float64], leg: int, start: NDArray[np.float
         s = stance[i]
         if not s > 0.0 or s / (s + min_time) < best_duty:
             break  # sorted: no later candidate can win either
-        low, fit, q0, q1, q2 = 0.0, True, theta, phi, alpha
-        for m in marks:
-            a, b, c, ok = solve_foot(*path_point(start, touch[i], lift, m / samples, rise),
-                                     p, leg)
-            fit &= ok
-            low += max(abs(a - q0), max(abs(b - q1), abs(c - q2)))
-            q0, q1, q2 = a, b, c
-        if not fit:
-            continue
-        if s / (s + max(low * (1.0 - _BOUND_SLACK) / servo_speed, min_time)) < best_duty:
+        if _cannot_win(p, leg, start, touch[i], lift, samples, rise, marks, theta, phi, alpha,
+                       s, best_duty, servo_speed, min_time):
             continue
         budget = (math.inf if best < 0 else
                   s * (1.0 - best_duty) / best_duty * servo_speed * (1.0 + _BOUND_SLACK))

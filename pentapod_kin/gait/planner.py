@@ -392,10 +392,9 @@ command_timeout, touchdown_speed : optional
     def state(self) -> GaitState:
         """The current state (copies of the planner's arrays)."""
         w = self._walk
-        return GaitState(t=self.t, body=self._posing.body(w.pose), feet=w.feet.copy(),
-                         contact=w.contact.copy(), angles=w.angles.copy(), margin=w.margin,
-                         velocity=w.velocity.copy(), phase=w.phase.copy(),
-                         pose_offset=w.offset.copy())
+        return GaitState._of(self.t, self._posing.body(w.pose), w.feet.copy(),
+                             w.contact.copy(), w.angles.copy(), w.margin, w.velocity.copy(),
+                             w.phase.copy(), w.offset.copy())
 
     # ---------------------------------------------------------------- one tick
 

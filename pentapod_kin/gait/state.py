@@ -56,6 +56,21 @@ class GaitState:
     phase: np.ndarray
     pose_offset: np.ndarray = field(default_factory=lambda: np.zeros(6))
 
+    @classmethod
+    def _of(cls, t: float, body: np.ndarray, feet: np.ndarray, contact: np.ndarray,
+            angles: np.ndarray, margin: float, velocity: np.ndarray, phase: np.ndarray,
+            pose_offset: np.ndarray) -> GaitState:
+        """Return the state of these fields, made without the generated ``__init__``.
+
+        For the planner's tick: a frozen dataclass's ``__init__`` sets each
+        field through ``object.__setattr__``, about 1 us of a tick of 20-50 us.
+        """
+        state = object.__new__(cls)
+        state.__dict__.update(t=t, body=body, feet=feet, contact=contact, angles=angles,
+                              margin=margin, velocity=velocity, phase=phase,
+                              pose_offset=pose_offset)
+        return state
+
 
 @dataclass(frozen=True, eq=False)
 class Trajectory:
