@@ -18,7 +18,7 @@ import math
 from numba import njit
 
 from ._config import JIT
-from ._exit import exit_distance
+from ._exit import exit_distance, exit_distances_both_ways
 from ._frames import to_body
 from ._leg import ik_constants, solve_leg
 from ._params import N_PARAMS, PARAM_A, PARAM_B, PARAM_C, PARAM_HIP_X, PARAM_HIP_Y, PARAM_POSE
@@ -99,3 +99,17 @@ def room_along(px, py, pz, dx, dy, p, q, leg, step, tol, events):
     if p.shape[1] > N_PARAMS:
         return boundary_distance_leg(px, py, pz, dx, dy, p, leg, step, tol)
     return exit_distance(px, py, pz, dx, dy, p, q, leg, tol, events)
+
+
+@njit(inline="always", **JIT)
+def room_along_both_ways(px, py, pz, dx, dy, p, q, leg, step, tol, events, reverse):
+    """:func:`room_along` along ``(dx, dy)`` and along ``(-dx, -dy)``, the same two answers.
+
+    The closed forms take the ray's crossings once for both
+    (:func:`._exit.exit_distances_both_ways`; ``reverse`` is a second
+    scratch of :data:`._exit.MAX_EVENTS` floats); a posed body marches each.
+    """
+    if p.shape[1] > N_PARAMS:
+        return (boundary_distance_leg(px, py, pz, dx, dy, p, leg, step, tol),
+                boundary_distance_leg(px, py, pz, -dx, -dy, p, leg, step, tol))
+    return exit_distances_both_ways(px, py, pz, dx, dy, p, q, leg, tol, events, reverse)

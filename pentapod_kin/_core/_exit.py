@@ -230,17 +230,57 @@ def exit_distance(px, py, pz, dx, dy, p, q, leg, tol, events):
     decisions are those of a gap-by-gap search wherever the ``ok`` of each
     gap is one (which the crossings are there to make so).
     """
+    fit, ux, uy = _ray_events(px, py, pz, dx, dy, p, q, leg, events)
+    if not fit:
+        return math.nan
+    return _exit_along(px, py, pz, ux, uy, p, leg, tol, events)
+
+
+@njit(**JIT)
+def exit_distances_both_ways(px, py, pz, dx, dy, p, q, leg, tol, events, reverse):
+    """:func:`exit_distance` along ``(dx, dy)`` and along ``(-dx, -dy)``: the crossings once.
+
+    Every crossing of the reverse ray is the forward one's negated, bit for
+    bit: each closed form of :func:`ray_events` is odd in the direction
+    (``along`` changes sign, ``h2`` and the radii do not, a coxa line's
+    ``t`` is a quotient whose denominator changes sign), and IEEE negation
+    and the sign rules of products and quotients are exact. So the reverse
+    search runs on ``reverse`` (scratch of :data:`MAX_EVENTS`) = ``-events``
+    with the direction negated, and returns what its own call would.
+    """
+    fit, ux, uy = _ray_events(px, py, pz, dx, dy, p, q, leg, events)
+    if not fit:
+        return math.nan, math.nan
+    for i in range(MAX_EVENTS):
+        reverse[i] = -events[i]
+    return (_exit_along(px, py, pz, ux, uy, p, leg, tol, events),
+            _exit_along(px, py, pz, -ux, -uy, p, leg, tol, reverse))
+
+
+@njit(inline="always", **JIT)
+def _ray_events(px, py, pz, dx, dy, p, q, leg, events):
+    """Fill ``events`` for the foot and the direction (any length); return ``fit, ux, uy``.
+
+    ``ux, uy`` is the unit direction; not ``fit`` (nothing written): a zero
+    or non-finite direction, or a non-finite foot (the distance is NaN).
+    """
     norm = math.sqrt(dx * dx + dy * dy)
     if not (norm > 0.0 and norm < math.inf):
-        return math.nan
+        return False, 0.0, 0.0
     if not (math.isfinite(px) and math.isfinite(py) and math.isfinite(pz)):
-        return math.nan
+        return False, 0.0, 0.0
     ux, uy = dx / norm, dy / norm
     hx, hy, hz = p[leg, PARAM_HIP_X], p[leg, PARAM_HIP_Y], p[leg, PARAM_HIP_Z]
     cg, sg = p[leg, PARAM_COS], p[leg, PARAM_SIN]
     x = cg * (px - hx) + sg * (py - hy)  # leg frame, as solve_leg_reach
     y = cg * (py - hy) - sg * (px - hx)
     ray_events(events, x, y, cg * ux + sg * uy, cg * uy - sg * ux, hz - pz, p, q, leg)
+    return True, ux, uy
+
+
+@njit(inline="always", **JIT)
+def _exit_along(px, py, pz, ux, uy, p, leg, tol, events):
+    """Search the unit ray ``(ux, uy)`` as :func:`exit_distance` does, its ``events`` filled."""
     first = _next_event(events, 0.0)
     # the gap before the first crossing holds the foot itself, unless the
     # crossing is so near that rounding could have put it on the wrong side

@@ -21,7 +21,7 @@ import numpy as np
 from numba import njit
 from numpy.typing import NDArray
 
-from .._core._boundary import room_along, solve_foot
+from .._core._boundary import room_along_both_ways, solve_foot
 from .._core._config import JIT
 from .._core._exit import MAX_EVENTS
 from .swing import path_angle, path_point, swing_time
@@ -114,7 +114,7 @@ def chord_halves(p: NDArray[np.float64], q: NDArray[np.float64], leg: int,
     """
     ax, ay = along[0], along[1]
     cx, cy = -ay, ax
-    events = np.empty(MAX_EVENTS)
+    events, reverse = np.empty(MAX_EVENTS), np.empty(MAX_EVENTS)
     for i in range(offsets.size):
         shift = span * offsets[i]
         bx = neutral[0] + shift * cx
@@ -124,9 +124,10 @@ def chord_halves(p: NDArray[np.float64], q: NDArray[np.float64], leg: int,
             half[i] = -1.0
             continue
         room = math.inf
-        for height, sign in ((0.0, 1.0), (0.0, -1.0), (lift, 1.0), (lift, -1.0)):
-            room = _nan_min(room, room_along(
-                bx, by, neutral[2] + height, sign * ax, sign * ay, p, q, leg, step, tol, events))
+        for height in (0.0, lift):
+            ahead, behind = room_along_both_ways(bx, by, neutral[2] + height, ax, ay, p, q,
+                                                 leg, step, tol, events, reverse)
+            room = _nan_min(_nan_min(room, ahead), behind)
         half[i] = room - foothold_margin
 
 
