@@ -262,7 +262,7 @@ class Crawl(Stepping):
         (the second time for the same leg, to its own foothold, and the crawl
         goes on from it).
         """
-        if not command.any():
+        if not any(command.tolist()):
             return
         if not np.array_equal(command, self._command):
             self._command = command.copy()
@@ -324,7 +324,7 @@ class Crawl(Stepping):
         escape goal set (:meth:`plan_lifts`) the body moves straight there
         instead, at ``sway_speed``.
         """
-        if not command.any():
+        if not any(command.tolist()):
             return command
         pose = walk.pose
         c, s = math.cos(pose[5]), math.sin(pose[5])

@@ -153,7 +153,7 @@ class Posing:
 
     def achieve(self) -> bool:
         """Take the change the body kernel allowed (``step``, scaled in place); True if any."""
-        if self.target is None or not self.step.any():
+        if self.target is None or not any(self.step.tolist()):
             return False
         self.offset += self.step
         self.step[:] = 0.0

@@ -150,12 +150,13 @@ class FreeGait(Stepping):
 
     def plan_lifts(self, walk: Walk, command: np.ndarray) -> None:
         """Lift the next leg of the stepping sequence when its stance runs out."""
-        self.due[:] = False
-        if not command.any():
+        self.due.fill(False)
+        # any() of Python floats, not of the (3,) arrays: a tenth of the time
+        if not any(command.tolist()):
             return
         sequence = self.sequence
         time_left = self.footholds.time_to_boundary
-        if walk.all_down() and not walk.velocity.any():
+        if walk.all_down() and not any(walk.velocity.tolist()):
             # starting from a stand: the sequence starts at the most urgent leg
             first = int(np.argmin(np.where(walk.active, time_left(walk, command), np.inf)))
             self.turn = int(np.flatnonzero(sequence == first)[0])

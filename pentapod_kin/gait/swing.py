@@ -365,7 +365,7 @@ def probe_down(walk: Walk, sensed: np.ndarray, was_contact: np.ndarray, du_max: 
     lower each tick, until it measures a contact.
     """
     landed = walk.contact & ~was_contact & ~sensed
-    if not landed.any():
+    if not any(landed.tolist()):
         return
     walk.contact[landed] = False
     walk.phase[landed] = 1.0 - du_max

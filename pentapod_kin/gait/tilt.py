@@ -45,7 +45,7 @@ def place_by_tilt(walk: Walk, landed: np.ndarray, body: np.ndarray, tilt: np.nda
     ``body`` is the planned (posed) body pose (6,) whose roll and pitch the
     measured ``tilt`` replaces; the foot keeps its place relative to the body.
     """
-    if not landed.any():
+    if not any(landed.tolist()):
         return
     planned = pose_rotation(body)
     measured = body.copy()
@@ -58,7 +58,7 @@ def ease_heights(walk: Walk, limit: float) -> None:
     """Move the stance feet at most ``limit`` towards their heights; swing feet have none."""
     error = walk.height_error
     error[~walk.contact] = 0.0
-    if not error.any():
+    if not any(error.tolist()):
         return
     step = np.clip(error, -limit, limit)
     walk.feet[:, 2] += step
