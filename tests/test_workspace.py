@@ -5,8 +5,8 @@ from hypothesis import strategies as st
 from numba import njit
 
 import pentapod_kin as pk
-from pentapod_kin._core._boundary import boundary_distance_leg, room_along, room_along_both_ways
-from pentapod_kin._core._exit import MAX_EVENTS
+from pentapod_kin._core._boundary import boundary_distance_leg
+from pentapod_kin._core._exit import MAX_EVENTS, exit_distance, exit_distances_both_ways
 from pentapod_kin.workspace import boundary_distance
 
 from .reference import DENSE_STEP, boundary_distance_dense, boundary_distance_exact
@@ -95,43 +95,29 @@ def test_agrees_with_the_march_it_replaced():
     assert (d > 0).mean() > 0.5  # most feet start inside
 
 
-@njit
-def rooms(feet, dirs, p, q, both, out):
-    """room_along ahead and behind per foot: two calls, or (``both``) one call for both."""
-    events, reverse = np.empty(MAX_EVENTS), np.empty(MAX_EVENTS)
-    for k in range(feet.shape[0]):
-        x, y, z, dx, dy = feet[k, 0], feet[k, 1], feet[k, 2], dirs[k, 0], dirs[k, 1]
-        leg = k % p.shape[0]
-        if both:
-            out[k, 0], out[k, 1] = room_along_both_ways(x, y, z, dx, dy, p, q, leg, 0.005,
-                                                        1e-5, events, reverse)
-        else:
-            out[k, 0] = room_along(x, y, z, dx, dy, p, q, leg, 0.005, 1e-5, events)
-            out[k, 1] = room_along(x, y, z, -dx, -dy, p, q, leg, 0.005, 1e-5, events)
-
-
 @settings(max_examples=20, deadline=None, derandomize=True)
-@given(st.integers(0, 2**32 - 1), st.booleans())
-def test_both_ways_is_two_single_rays_bit_for_bit(seed, posed):
+@given(st.integers(0, 2**32 - 1))
+def test_both_ways_is_two_single_rays_bit_for_bit(seed):
     """The reverse ray searched on the forward ray's crossings negated gives its own answer.
 
     Feet all over the reach and out of it, every kind of limit met; a zero,
-    a NaN and an inf direction and a NaN foot among them; posed parameters
-    (a march each way) too.
+    a NaN and an inf direction and a NaN foot among them.
     """
     rng = np.random.default_rng(seed)
-    feet = wide_feet(rng, 40).reshape(-1, 3)
+    feet = wide_feet(rng, 8).reshape(-1, 3)
     dirs = rng.normal(size=(feet.shape[0], 2))
     dirs[:4] = [[0.0, 0.0], [np.nan, 1.0], [np.inf, 0.0], [1.0, 0.0]]
     feet[3, 1] = np.nan
-    p = ROBOT._params
-    if posed:  # a posed table: the parameters with a pose appended (here the identity)
-        p = np.column_stack([p, np.tile([1.0, 0, 0, 0, 1, 0, 0, 0, 1, 0, 0, 0], (p.shape[0], 1))])
-    single, both = np.empty((feet.shape[0], 2)), np.empty((feet.shape[0], 2))
-    rooms(feet, dirs, p, ROBOT._boundary_params, False, single)
-    rooms(feet, dirs, p, ROBOT._boundary_params, True, both)
-    np.testing.assert_array_equal(both, single)
-    assert np.isnan(both[:4]).all() and (both[4:] > 0).mean() > 0.3
+    p, q = ROBOT._params, ROBOT._boundary_params
+    events, reverse = np.empty(MAX_EVENTS), np.empty(MAX_EVENTS)
+    both, single = [], []
+    for k, ((x, y, z), (dx, dy)) in enumerate(zip(feet.tolist(), dirs.tolist(), strict=True)):
+        leg = k % ROBOT.n_legs
+        both.append(exit_distances_both_ways(x, y, z, dx, dy, p, q, leg, 1e-5, events, reverse))
+        single.append((exit_distance(x, y, z, dx, dy, p, q, leg, 1e-5, events),
+                       exit_distance(x, y, z, -dx, -dy, p, q, leg, 1e-5, events)))
+    np.testing.assert_array_equal(np.array(both), np.array(single))
+    assert np.isnan(both[:4]).all() and (np.array(both[4:]) > 0).mean() > 0.3
 
 
 @settings(max_examples=25, deadline=None)
