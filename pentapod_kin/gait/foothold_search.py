@@ -28,6 +28,7 @@ from .swing import path_angle, path_point, swing_time
 
 __all__ = [
     "STILL",
+    "YOUNG",
     "ChordRule",
     "apply_chord_rule",
     "best_duty",
@@ -44,6 +45,9 @@ __all__ = [
 
 #: Foot speeds below this (m/s) count as standing still for the look-ahead.
 STILL = 1e-9
+
+#: A swing before this phase is young: a new command re-plans its foothold.
+YOUNG = 0.5
 
 
 class ChordRule(NamedTuple):
@@ -307,14 +311,14 @@ def replan_flat(p: NDArray[np.float64], q: NDArray[np.float64], contact: NDArray
                 target_body: NDArray[np.float64], swing_lift: NDArray[np.float64]) -> None:
     """:meth:`Footholds.replan` on level ground, every young swing in one call.
 
-    A swing is young before phase 0.5. Its foothold is :func:`flat_foothold`'s
+    A swing is young before phase :data:`YOUNG`. Its foothold is :func:`flat_foothold`'s
     from ``neutral[leg]`` at ``ground`` height along ``along[leg]`` (NaN for a
     foot that stands still: the neutral point), kept with swing height
     ``lift`` if the swing there is in reach.
     """
     point = np.empty(3)
     for leg in range(contact.size):
-        if contact[leg] or not active[leg] or not phase[leg] < 0.5:
+        if contact[leg] or not active[leg] or not phase[leg] < YOUNG:
             continue
         point[0], point[1], point[2] = neutral[leg, 0], neutral[leg, 1], ground
         best, seconds = -1, -1.0

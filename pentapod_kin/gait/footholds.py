@@ -28,6 +28,7 @@ from ..frames import pose_rotation
 from ..robot import Robot
 from .foothold_search import (
     STILL,
+    YOUNG,
     ChordRule,
     best_duty,
     flat_foothold,
@@ -104,6 +105,16 @@ def _chord_direction(command: list[float], x: float, y: float) -> tuple[float, f
     mx, my = stance_foot_velocity(vx, vy, wz, x, y)
     speed = math.hypot(mx, my)
     return None if speed <= STILL else (mx / speed, my / speed)
+
+
+def _young_swings(walk: Walk) -> list[int]:
+    """Return the working legs in a young swing (phase before :data:`.foothold_search.YOUNG`).
+
+    In Python floats: quicker than the masks of the (n,) arrays.
+    """
+    return [leg for leg, (down, works, u) in enumerate(zip(
+        walk.contact.tolist(), walk.active.tolist(), walk.phase.tolist(), strict=True))
+        if not down and works and u < YOUNG]
 
 
 class Footholds:
@@ -256,10 +267,13 @@ class Footholds:
 
     def replan(self, walk: Walk, rule: ChordRule) -> None:
         """Choose new footholds for the swings not yet far along, for a new command."""
-        if self.ground.flat:
-            self._replan_flat(walk, rule)
+        young = _young_swings(walk)
+        if not young:
             return
-        for leg in np.flatnonzero(~walk.contact & walk.active & (walk.phase < 0.5)).tolist():
+        if self.ground.flat:
+            self._replan_flat(walk, rule, young)
+            return
+        for leg in young:
             target, seconds = self.choose(walk, leg, walk.command, rule)
             lift = self.clear_lift(walk, leg, target)
             if seconds is None:
@@ -268,18 +282,13 @@ class Footholds:
                 walk.target_body[leg] = target
                 walk.swing_lift[leg] = lift
 
-    def _replan_flat(self, walk: Walk, rule: ChordRule) -> None:
-        """:meth:`replan` on level ground: :func:`replan_flat`, with each chord direction from here.
+    def _replan_flat(self, walk: Walk, rule: ChordRule, young: list[int]) -> None:
+        """:meth:`replan` of the ``young`` swings on level ground: :func:`replan_flat`.
 
-        The direction is taken in Python, as :meth:`choose` takes it, so that
-        both give the same foothold to the last bit (``math.hypot`` and the
-        compiled ``hypot`` round differently).
+        Each chord direction is taken here in Python, as :meth:`choose` takes
+        it, so that both give the same foothold to the last bit
+        (``math.hypot`` and the compiled ``hypot`` round differently).
         """
-        young = [leg for leg, (down, works, u) in enumerate(zip(
-            walk.contact.tolist(), walk.active.tolist(), walk.phase.tolist(), strict=True))
-            if not down and works and u < 0.5]
-        if not young:
-            return
         command = walk.command.tolist()
         along = self._along
         for leg in young:
