@@ -12,7 +12,6 @@ import math
 import os
 import subprocess
 import sys
-import time
 
 import numpy as np
 import pytest
@@ -25,8 +24,12 @@ from pentapod_kin.cli import main
 from pentapod_kin.gait import Planner, simulate
 from pentapod_kin.gait.simulate import max_ticks
 
-#: Longest an in-process refusal may take, seconds (it happens before any work).
-REFUSAL_S = 5.0
+#: Most Python calls an in-process refusal may make: it happens before any work
+#: (parsing and checks, and at most the first import of a subcommand's optional
+#: extra: aiohttp's, about 65,000 calls); a 10 s walk makes about 110,000 and
+#: the refused sizes (a 600 s walk, say) millions. A count of calls, not a
+#: time: it is the same on every machine.
+REFUSAL_CALLS = 200_000
 #: Peak memory a refused size case may reach in a child process, bytes: the
 #: interpreter with NumPy, numba and the package is about 180 MB.
 PEAK_RSS = 400 * 2**20
@@ -84,15 +87,29 @@ def hostile_argv(draw):
     return [*before, f"{flag}={value}"] if joined else [*before, flag, value]
 
 
+def counting_calls(call):
+    """Return ``call()``'s result and how many Python functions it called."""
+    calls = 0
+
+    def count(frame, event, arg):
+        nonlocal calls
+        calls += event == "call"
+
+    sys.setprofile(count)
+    try:
+        result = call()
+    finally:
+        sys.setprofile(None)
+    return result, calls
+
+
 def assert_refused(argv, capsys, match=None):
-    began = time.perf_counter()
-    status = main(argv)
-    elapsed = time.perf_counter() - began
+    status, calls = counting_calls(lambda: main(argv))
     out, err = capsys.readouterr()
     assert status == 2, (argv, out, err)
     assert err.count("\n") == 1 and err.startswith("pentapod-kin: error: "), err
     assert "Traceback" not in err and "nan m/s" not in out
-    assert elapsed < REFUSAL_S, (argv, elapsed)
+    assert calls < REFUSAL_CALLS, (argv, calls)
     if match is not None:
         assert match in err, err
     return err
@@ -229,14 +246,18 @@ _FIELDS = ["n_legs", "body_radius", "coxa", "femur", "tibia", "mount_angles", "h
 @given(data=st.dictionaries(st.one_of(st.sampled_from(_FIELDS), st.text(max_size=3)),
                             _HOSTILE_VALUES, max_size=3))
 def test_robot_from_dict_only_works_or_raises_value_error(data):
-    began = time.perf_counter()
-    try:
-        robot = pk.Robot.from_dict(data)
-    except ValueError as exc:
-        assert "\n" not in str(exc) and len(str(exc)) < 400
+    def build():
+        try:
+            return pk.Robot.from_dict(data)
+        except ValueError as exc:
+            return exc
+
+    robot, calls = counting_calls(build)
+    if isinstance(robot, ValueError):
+        assert "\n" not in str(robot) and len(str(robot)) < 400
     else:
         assert 3 <= robot.n_legs <= limits.MAX_LEGS and np.isfinite(robot.neutral_feet).all()
-    assert time.perf_counter() - began < REFUSAL_S
+    assert calls < REFUSAL_CALLS, calls
 
 
 def test_from_dict_with_deep_or_odd_keys():
