@@ -130,6 +130,7 @@ def bound_calls(robot: Robot, poses: int) -> dict[tuple[str, str], dict[str, Cal
     angles = np.nan_to_num(benchmark_angles(robot, poses))
     feet = forward(robot, angles)
     out, ok = np.empty_like(feet), np.empty(feet.shape[:-1], dtype=np.bool_)
+    angles.flags.writeable = feet.flags.writeable = False  # as the wrappers pass input
     src, dst, mask = feet.reshape(-1), out.reshape(-1), ok.reshape(-1)
     calls = {}
     for threads, par in (("1", ""), ("all", "_parallel")):

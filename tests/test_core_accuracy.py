@@ -237,7 +237,8 @@ def big_batch(robot):
 
 
 def test_serial_parallel_and_single_pose_paths_agree_bit_for_bit(robot, big_batch):
-    feet, q = big_batch
+    feet, q = (a.view() for a in big_batch)
+    feet.flags.writeable = q.flags.writeable = False  # as run_batch passes them
     p = robot._params
     results = []
     for kernel in (inverse_kernel, inverse_kernel_parallel):

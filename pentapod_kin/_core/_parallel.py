@@ -28,6 +28,12 @@ def run_batch(serial, parallel, batch: np.ndarray, *args) -> None:
     :data:`PARALLEL_MIN_POSES` poses when no other thread is in one; strided
     and broadcast views stay serial, so only one layout is compiled for it.
     """
+    if batch.flags.writeable:
+        # the kernels never write their input: a read-only view makes one
+        # compiled variant serve writeable and read-only input alike (each
+        # variant of a batch kernel is 4-13 s of compilation; the view 0.3 us)
+        batch = batch.view()
+        batch.flags.writeable = False
     if (
         batch.shape[0] >= PARALLEL_MIN_POSES
         and batch.flags.c_contiguous

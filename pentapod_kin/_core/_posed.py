@@ -130,21 +130,22 @@ def inverse_posed_kernel_parallel(feet, poses, p, angles, ok):
         _inverse_posed_blocks(feet, poses, p, angles, ok, first, last)
 
 
-_ROW = types.Array(types.float64, 1, "C")
 _ROW_READONLY = types.Array(types.float64, 1, "C", readonly=True)
 _LEGS = types.Array(types.float64, 2, "C")
 _LEGS_READONLY = types.Array(types.float64, 2, "C", readonly=True)
 _MASK = types.Array(types.boolean, 1, "C")
 
 
-@njit([types.boolean(feet, pose, _LEGS_READONLY, _LEGS, _MASK)
-       for feet in (_LEGS, _LEGS_READONLY) for pose in (_ROW, _ROW_READONLY)], **JIT)
+@njit([types.boolean(_LEGS_READONLY, _ROW_READONLY, _LEGS_READONLY, _LEGS, _MASK)], **JIT)
 def inverse_posed_one_kernel(feet, pose, p, angles, ok):
     """:func:`inverse_posed_kernel` for one pose ``(6,)`` and its feet ``(n, 3)``.
 
     Compiled only for C-contiguous float64 input and writeable outputs
     (anything else is a TypeError), so a control cycle pays no type dispatch.
-    Returns False, writing nothing, unless the shapes fit the robot.
+    The inputs' one signature is read-only, which takes writeable arrays
+    too (about 10 ns a conversion): each signature more is about 3 s of
+    compilation at import. Returns False, writing nothing, unless the shapes
+    fit the robot.
     """
     n = p.shape[0]
     if not (feet.shape[0] == n and feet.shape[1] == 3 and pose.shape[0] == 6
