@@ -60,7 +60,7 @@ def test_chord_halves_match_the_reference(leg, angle, dz):
     offsets = np.linspace(-1.0, 1.0, P.chord_count)
     bases, half = np.empty((offsets.size, 2)), np.empty(offsets.size)
     chord_halves(ROBOT._params, ROBOT._boundary_params, leg, neutral, along, offsets,
-                 P.chord_span, P.lift_height, STEP, TOL, P.foothold_margin, bases, half)
+                 P.chord_span, P.lift_height, STEP, TOL, P.foothold_margin, bases, half, False)
     want_bases, want_half = reference.chord_halves(ROBOT, leg, neutral.tolist(), along.tolist(),
                                                    offsets.tolist(), P.chord_span,
                                                    P.lift_height, P.foothold_margin)
@@ -118,7 +118,7 @@ def test_the_bounded_foothold_search_finds_the_full_searchs_foothold(k, leg, com
     offsets = np.linspace(-1.0, 1.0, P.chord_count)
     bases, half = np.empty((offsets.size, 2)), np.empty(offsets.size)
     chord_halves(ROBOT._params, ROBOT._boundary_params, leg, neutral, along, offsets,
-                 P.chord_span, P.lift_height, STEP, TOL, P.foothold_margin, bases, half)
+                 P.chord_span, P.lift_height, STEP, TOL, P.foothold_margin, bases, half, False)
     if centred:  # the crawl's rule: the middle chord only
         half = np.where(offsets == 0.0, half, -1.0)
     touch, halves = np.empty((2 * offsets.size, 3)), np.empty(2 * offsets.size)

@@ -105,7 +105,7 @@ def chord_halves(p: NDArray[np.float64], q: NDArray[np.float64], leg: int,
                  neutral: NDArray[np.float64], along: NDArray[np.float64],
                  offsets: NDArray[np.float64], span: float, lift: float, step: float,
                  tol: float, foothold_margin: float, bases: NDArray[np.float64],
-                 half: NDArray[np.float64], centred_only: bool = False) -> None:
+                 half: NDArray[np.float64], centred_only: bool) -> None:
     """Half-stance each chord of a foothold band allows, for :meth:`Footholds.choose`.
 
     Chord ``i`` runs along the unit ``along`` through ``bases[i]``, the

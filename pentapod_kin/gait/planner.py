@@ -173,7 +173,7 @@ command_timeout, touchdown_speed : optional
         pose = np.array([0.0, 0.0, robot.stand_height, 0.0, 0.0, 0.0])
         self._posing = Posing(robot, p, self._dt, self._disabled)
         self._walk = w = Walk(pose, robot.neutral_feet + [0.0, 0.0, robot.stand_height],
-                              robot.neutral_feet.copy(), active, self._posing.leg_params)
+                              robot.neutral_feet.copy(), active, self._posing.read_params)
         w.offset = self._posing.offset
         # every foot down while the robot is placed (disabled legs leave after)
         w.contact[:] = True
@@ -405,7 +405,7 @@ command_timeout, touchdown_speed : optional
         command = self._watchdog(command)
         if offset is not None:
             posing.ask(offset)
-            w.leg_params, w.posed = posing.leg_params, True
+            w.leg_params, w.posed = posing.read_params, True
         posing.plan()
         if tilt is not None:
             down = w.contact.copy()
@@ -428,7 +428,7 @@ command_timeout, touchdown_speed : optional
             self._settle_body()
         # low swing feet are held over the ground: no scuff at lift-off or touchdown
         w.scale = body_kernel(
-            w.leg_params, w.pose, twist, w.settle, posing.offset, posing.step, self._dt,
+            posing.leg_params, w.pose, twist, w.settle, posing.offset, posing.step, self._dt,
             w.feet, w.contact, w.angles, self._max_step, p.min_margin,
             p.min_margin + p.lift_margin_buffer, p.lift_height, w.target_body, w.swing_body,
             self._stepping.due, w.phase, rise, w.target_world, w.active, w.com_body,

@@ -110,7 +110,11 @@ class Posing:
         This tick's change of the offset (asked, then what the body kernel allowed).
     leg_params : ndarray
         The parameters every leg solve of the planner uses: the robot's
-        until an offset is asked, then a posed copy carrying ``offset``.
+        until an offset is asked, then a posed copy carrying ``offset``;
+        writeable, for the body kernel, which writes the offset into it.
+    read_params : ndarray
+        ``leg_params`` seen read-only, for every other kernel: read-only as
+        ``Robot._params`` is, so each of them is compiled once, not twice.
     """
 
     def __init__(self, robot: Robot, params: ResolvedGaitParams, dt: float,
@@ -123,7 +127,13 @@ class Posing:
         self.offset = np.zeros(6)
         self.step = np.zeros(6)
         # writable (the body kernel writes the offset into posed parameters)
-        self.leg_params: np.ndarray = robot._params.copy()
+        self._share(robot._params.copy())
+
+    def _share(self, leg_params: np.ndarray) -> None:
+        """Take ``leg_params`` and its read-only view ``read_params``."""
+        self.leg_params = leg_params
+        self.read_params = leg_params.view()
+        self.read_params.flags.writeable = False
 
     @property
     def posed(self) -> bool:
@@ -143,7 +153,7 @@ class Posing:
             p = np.empty((self._robot.n_legs, N_POSED_PARAMS))
             p[:, :PARAM_POSE] = self._robot._params
             set_offset(p, self.offset, self.step)
-            self.leg_params = p
+            self._share(p)
         self.target = offset.copy()
 
     def plan(self) -> None:
@@ -177,7 +187,7 @@ class Posing:
             radial = base[:2] - robot.hip_positions[leg, :2]
             radial /= math.hypot(*radial)
             points = base + span[:, None] * np.array([radial[0], radial[1], 0.0])
-            fit = liftable(self.leg_params, leg, points, params.lift_height,
+            fit = liftable(self.read_params, leg, points, params.lift_height,
                            params.foothold_margin)
             out[leg] = base
             if fit.any():
