@@ -107,11 +107,12 @@ def test_best_duty_finds_none_when_nothing_is_fit():
 
 @given(k=st.sampled_from(STATES), leg=st.integers(0, ROBOT.n_legs - 1), command=commands,
        lift=st.sampled_from([0.5, 1.0, 2.0]), shift=st.floats(-0.03, 0.03),
-       centred=st.booleans())
+       centred=st.booleans(), first=st.integers(-1, 2 * P.chord_count - 1))
 def test_the_bounded_foothold_search_finds_the_full_searchs_foothold(k, leg, command, lift,
-                                                                     shift, centred):
-    # the bounds only skip swings that cannot win: the index is the full search's
-    neutral = ROBOT.neutral_feet[leg] - [0.0, 0.0, ROBOT.stand_height]
+                                                                     shift, centred, first):
+    # the bounds only skip swings that cannot win: the index is the full search's,
+    # whichever candidate is timed first
+    neutral = ROBOT.neutral_feet[leg].copy()  # on the ground, body frame
     motion = np.array([-command[0] + command[2] * neutral[1],
                        -command[1] - command[2] * neutral[0]])
     along = motion / max(np.hypot(*motion), 1e-9)
@@ -131,9 +132,11 @@ def test_the_bounded_foothold_search_finds_the_full_searchs_foothold(k, leg, com
     swing_times(*args, touch, *timing, swing)
     want = best_duty(halves, touch, swing, np.ones(touch.shape[0], dtype=bool),
                      np.array(command))
-    got, seconds = best_flat_foothold(*args, halves, touch, np.array(command), *timing)
+    got, seconds = best_flat_foothold(*args, halves, touch, np.array(command), *timing, first)
     assert got == want
-    assert seconds == (swing[want] if want >= 0 else -1.0)
+    # the same sum over the path, divided by the servo speed: the fastmath flag
+    # ``arcp`` may take the division as a product with the reciprocal (an ulp)
+    np.testing.assert_allclose(seconds, swing[want] if want >= 0 else -1.0, rtol=1e-15)
 
 
 @given(seed=st.integers(0, 2**32 - 1), rise=st.sampled_from([0.15, 0.2, 0.5]))

@@ -184,46 +184,95 @@ _BOUND_SLACK = 1e-9
 
 
 @njit(inline="always", **JIT)
+def _mark(p: NDArray[np.float64], leg: int, start: NDArray[np.float64],
+          touch: NDArray[np.float64], lift: float, samples: int, rise: float,
+          m: int) -> tuple[float, float, float, bool]:
+    """``theta, phi, alpha, ok`` of the swing's path at its sample ``m``."""
+    return solve_foot(*path_point(start, touch, lift, m / samples, rise), p, leg)
+
+
+@njit(inline="always", **JIT)
+def _change(a: tuple[float, float, float, bool], b: tuple[float, float, float, bool]) -> float:
+    """Largest joint change between two solves."""
+    return max(abs(a[0] - b[0]), max(abs(a[1] - b[1]), abs(a[2] - b[2])))
+
+
+@njit(inline="always", **JIT)
+def _too_slow(low: float, stance: float, best_duty: float, servo_speed: float,
+              min_time: float) -> bool:
+    """Whether a swing of at least ``low`` radians of joint change loses to ``best_duty``."""
+    return stance / (stance + max(low * (1.0 - _BOUND_SLACK) / servo_speed,
+                                  min_time)) < best_duty
+
+
+@njit(inline="always", **JIT)
 def _cannot_win(p: NDArray[np.float64], leg: int, start: NDArray[np.float64],
                 touch: NDArray[np.float64], lift: float, samples: int, rise: float,
                 marks: tuple[int, int, int, int], theta: float, phi: float, alpha: float,
                 stance: float, best_duty: float, servo_speed: float, min_time: float) -> bool:
     """Whether the swing from ``start`` (angles ``theta, phi, alpha``) to ``touch`` can be skipped.
 
-    It can if the path leaves the workspace at one of its ``marks`` (samples)
-    or if the joint changes between the marks, summed, already make it too
-    slow to beat ``best_duty`` with a stance of ``stance`` seconds. The sum
-    only grows and bounds the swing's own from below, so it is checked after
-    each mark: most candidates go after a mark or two, and none that could
-    win does.
+    It can if the path leaves the workspace at one of its ``marks`` (the
+    samples of rise, middle, descent and end) or if the joint changes
+    between the points solved so far, summed along the path, already make
+    it too slow to beat ``best_duty`` with a stance of ``stance`` seconds.
+    The swing's time sums every sample step's largest change, which is at
+    least the largest change over any run of steps, so each such sum bounds
+    it from below, and adding a point between two only raises the sum. The
+    end is solved first, so the whole swing's change bounds it from the
+    first solve (most candidates go after it), then the middle, the rise and
+    the descent; none that could win is skipped.
     """
-    low, q0, q1, q2 = 0.0, theta, phi, alpha
-    for m in marks:
-        a, b, c, ok = solve_foot(*path_point(start, touch, lift, m / samples, rise), p, leg)
-        if not ok:
-            return True
-        low += max(abs(a - q0), max(abs(b - q1), abs(c - q2)))
-        if stance / (stance + max(low * (1.0 - _BOUND_SLACK) / servo_speed,
-                                  min_time)) < best_duty:
-            return True
-        q0, q1, q2 = a, b, c
-    return False
+    s = (theta, phi, alpha, True)
+    r = _mark(p, leg, start, touch, lift, samples, rise, marks[0])
+    if not r[3] or _too_slow(_change(s, r), stance, best_duty, servo_speed, min_time):
+        return True
+    e = _mark(p, leg, start, touch, lift, samples, rise, marks[3])
+    rise_change = _change(s, r)
+    if not e[3] or _too_slow(rise_change + _change(r, e), stance, best_duty, servo_speed,
+                             min_time):
+        return True
+    m = _mark(p, leg, start, touch, lift, samples, rise, marks[1])
+    low = rise_change + _change(r, m)
+    if not m[3] or _too_slow(low + _change(m, e), stance, best_duty, servo_speed, min_time):
+        return True
+    d = _mark(p, leg, start, touch, lift, samples, rise, marks[2])
+    return not d[3] or _too_slow(low + _change(m, d) + _change(d, e), stance, best_duty,
+                                 servo_speed, min_time)
+
+
+@njit(inline="always", **JIT)
+def _to_front(order: NDArray[np.int64], first: int) -> None:
+    """Move the entry ``first`` of ``order`` to its front, the others keeping their order."""
+    at = 0
+    while order[at] != first:
+        at += 1
+    for j in range(at, 0, -1):
+        order[j] = order[j - 1]
+    order[0] = first
 
 
 @njit(**JIT)
 def best_flat_foothold(p: NDArray[np.float64], leg: int, start: NDArray[np.float64],
                        halves: NDArray[np.float64], touch: NDArray[np.float64],
                        command: NDArray[np.float64], lift: float, servo_speed: float,
-                       min_time: float, samples: int, rise: float) -> tuple[int, float]:
+                       min_time: float, samples: int, rise: float,
+                       first: int) -> tuple[int, float]:
     """:func:`best_duty` of :func:`~.swing.swing_times` from ``start``, on level ground.
 
     Returns the index and that swing's time (``-1, -1.0`` if none is fit).
     The same index and time, timing few swings in full: candidates are taken longest
     stance first; one whose duty factor cannot beat the best so far even
-    with the shortest swing ends the search; the joint changes between five
-    of the path's samples (rise, middle, descent) bound a swing's time from
-    below and skip it (:func:`_cannot_win`), and a full timing stops once it
-    is too slow to win.
+    with the shortest swing ends the search; the joint changes between the
+    path's start, end and three samples between (rise, middle, descent)
+    bound a swing's time from below and skip it (:func:`_cannot_win`), and a
+    full timing stops once it is too slow to win.
+
+    ``first`` (an index, or -1) is timed before the others: the leg's last
+    winner, which wins again about three times in four under a changing
+    command, so the bounds skip most others from the start. The answer
+    does not depend on it: every skip is of a swing strictly worse than
+    one already timed, and ties go to the lower index whatever the order.
     """
     vx, vy, wz = command[0], command[1], command[2]
     n = halves.size
@@ -237,7 +286,10 @@ def best_flat_foothold(p: NDArray[np.float64], leg: int, start: NDArray[np.float
     marks = (int(math.ceil(rise * samples)), samples // 2,
              int(math.floor((1.0 - rise) * samples)), samples)
     best, best_duty, best_time = -1, -math.inf, -1.0
-    for i in np.argsort(-stance, kind="mergesort"):
+    order = np.argsort(-stance, kind="mergesort")
+    if 0 <= first < n and stance[first] > 0.0:
+        _to_front(order, first)
+    for i in order:
         s = stance[i]
         if not s > 0.0 or s / (s + min_time) < best_duty:
             break  # sorted: no later candidate can win either
@@ -285,17 +337,21 @@ def flat_foothold(p: NDArray[np.float64], q: NDArray[np.float64], leg: int,
                   short: float, start: NDArray[np.float64], command: NDArray[np.float64],
                   servo_speed: float, min_time: float, samples: int, rise: float,
                   bases: NDArray[np.float64], half: NDArray[np.float64],
-                  touch: NDArray[np.float64], halves: NDArray[np.float64]) -> tuple[int, float]:
+                  touch: NDArray[np.float64], halves: NDArray[np.float64],
+                  winners: NDArray[np.int64]) -> tuple[int, float]:
     """:meth:`Footholds.choose`'s search on level ground, in one call.
 
     :func:`foothold_band` and :func:`best_flat_foothold`: the index of the
     foothold in ``touch`` and its swing time, or ``-1, -1.0`` if none is fit.
+    ``winners[leg]``, the leg's last answer, is timed first and gets this one.
     """
-    if not foothold_band(p, q, leg, neutral, along, offsets, centred_only, max_half, span,
-                         lift, step, tol, foothold_margin, short, bases, half, touch, halves):
-        return -1, -1.0
-    return best_flat_foothold(p, leg, start, halves, touch, command, lift, servo_speed,
-                              min_time, samples, rise)
+    best, seconds = -1, -1.0
+    if foothold_band(p, q, leg, neutral, along, offsets, centred_only, max_half, span,
+                     lift, step, tol, foothold_margin, short, bases, half, touch, halves):
+        best, seconds = best_flat_foothold(p, leg, start, halves, touch, command, lift,
+                                           servo_speed, min_time, samples, rise, winners[leg])
+    winners[leg] = best
+    return best, seconds
 
 
 @njit(**JIT)
@@ -308,7 +364,8 @@ def replan_flat(p: NDArray[np.float64], q: NDArray[np.float64], contact: NDArray
                 servo_speed: float, min_time: float, samples: int, rise: float,
                 bases: NDArray[np.float64], half: NDArray[np.float64],
                 touch: NDArray[np.float64], halves: NDArray[np.float64],
-                target_body: NDArray[np.float64], swing_lift: NDArray[np.float64]) -> None:
+                winners: NDArray[np.int64], target_body: NDArray[np.float64],
+                swing_lift: NDArray[np.float64]) -> None:
     """:meth:`Footholds.replan` on level ground, every young swing in one call.
 
     A swing is young before phase :data:`YOUNG`. Its foothold is :func:`flat_foothold`'s
@@ -326,7 +383,8 @@ def replan_flat(p: NDArray[np.float64], q: NDArray[np.float64], contact: NDArray
             best, seconds = flat_foothold(p, q, leg, point, along[leg], offsets, centred_only,
                                           max_half, span, lift, step, tol, foothold_margin,
                                           short, swing_body[leg], command, servo_speed,
-                                          min_time, samples, rise, bases, half, touch, halves)
+                                          min_time, samples, rise, bases, half, touch, halves,
+                                          winners)
         if best >= 0:
             target = touch[best]
         else:  # the neutral point, not timed by the search

@@ -135,6 +135,8 @@ class Footholds:
                       params.lookahead_tolerance, params.foothold_margin, params.short_stance)
         self._timing = (robot.servo_speed, params.min_swing_time, params.swing_samples,
                         params.rise_fraction)
+        # each leg's last foothold index, timed first by the next search (speed only)
+        self._winners = np.full(robot.n_legs, -1, dtype=np.int64)
         self._buffers = (self._bases, self._half, self._touch, self._halves)
         self._support_points: list[np.ndarray] = []
 
@@ -225,7 +227,8 @@ class Footholds:
                 self._offsets, *rule, *self._band)
         start = walk.swing_start(leg)
         if self.ground.flat:
-            best, seconds = flat_foothold(*band, start, command, *self._timing, *buffers)
+            best, seconds = flat_foothold(*band, start, command, *self._timing, *buffers,
+                                          self._winners)
             return (touch[best].copy(), seconds) if best >= 0 else (neutral, None)
         if not foothold_band(*band, *buffers):
             return neutral, None
@@ -297,4 +300,4 @@ class Footholds:
         replan_flat(walk.leg_params, self.robot._boundary_params, walk.contact, walk.active,
                     walk.phase, walk.neutral, -float(walk.pose[2]), along, self._offsets,
                     *rule, *self._band, walk.swing_body, walk.command, *self._timing,
-                    *self._buffers, walk.target_body, walk.swing_lift)
+                    *self._buffers, self._winners, walk.target_body, walk.swing_lift)
