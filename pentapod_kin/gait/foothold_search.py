@@ -24,7 +24,7 @@ from numpy.typing import NDArray
 from .._core._boundary import room_along_both_ways, solve_foot
 from .._core._config import JIT
 from .._core._exit import MAX_EVENTS
-from .swing import path_angle, path_point, swing_time
+from .swing import Solve, joint_change, path_angle, path_point, swing_time
 
 __all__ = [
     "STILL",
@@ -186,15 +186,9 @@ _BOUND_SLACK = 1e-9
 @njit(inline="always", **JIT)
 def _mark(p: NDArray[np.float64], leg: int, start: NDArray[np.float64],
           touch: NDArray[np.float64], lift: float, samples: int, rise: float,
-          m: int) -> tuple[float, float, float, bool]:
+          m: int) -> Solve:
     """``theta, phi, alpha, ok`` of the swing's path at its sample ``m``."""
     return solve_foot(*path_point(start, touch, lift, m / samples, rise), p, leg)
-
-
-@njit(inline="always", **JIT)
-def _change(a: tuple[float, float, float, bool], b: tuple[float, float, float, bool]) -> float:
-    """Largest joint change between two solves."""
-    return max(abs(a[0] - b[0]), max(abs(a[1] - b[1]), abs(a[2] - b[2])))
 
 
 @njit(inline="always", **JIT)
@@ -208,9 +202,9 @@ def _too_slow(low: float, stance: float, best_duty: float, servo_speed: float,
 @njit(inline="always", **JIT)
 def _cannot_win(p: NDArray[np.float64], leg: int, start: NDArray[np.float64],
                 touch: NDArray[np.float64], lift: float, samples: int, rise: float,
-                marks: tuple[int, int, int, int], theta: float, phi: float, alpha: float,
-                stance: float, best_duty: float, servo_speed: float, min_time: float) -> bool:
-    """Whether the swing from ``start`` (angles ``theta, phi, alpha``) to ``touch`` can be skipped.
+                marks: tuple[int, int, int, int], first: Solve, stance: float,
+                best_duty: float, servo_speed: float, min_time: float) -> tuple[bool, Solve]:
+    """Whether the swing from ``start`` (solved: ``first``) to ``touch`` can be skipped.
 
     It can if the path leaves the workspace at one of its ``marks`` (the
     samples of rise, middle, descent and end) or if the joint changes
@@ -219,26 +213,27 @@ def _cannot_win(p: NDArray[np.float64], leg: int, start: NDArray[np.float64],
     The swing's time sums every sample step's largest change, which is at
     least the largest change over any run of steps, so each such sum bounds
     it from below, and adding a point between two only raises the sum. The
-    end is solved first, so the whole swing's change bounds it from the
-    first solve (most candidates go after it), then the middle, the rise and
-    the descent; none that could win is skipped.
+    rise is solved first, then the end, so the lift and the whole move bound
+    it from the second solve (most candidates go by then), then the middle
+    and the descent; none that could win is skipped. Also returns the end's
+    solve (``first`` where the rise alone skips it).
     """
-    s = (theta, phi, alpha, True)
     r = _mark(p, leg, start, touch, lift, samples, rise, marks[0])
-    if not r[3] or _too_slow(_change(s, r), stance, best_duty, servo_speed, min_time):
-        return True
+    rise_change = joint_change(first, r)
+    if not r[3] or _too_slow(rise_change, stance, best_duty, servo_speed, min_time):
+        return True, first
     e = _mark(p, leg, start, touch, lift, samples, rise, marks[3])
-    rise_change = _change(s, r)
-    if not e[3] or _too_slow(rise_change + _change(r, e), stance, best_duty, servo_speed,
+    if not e[3] or _too_slow(rise_change + joint_change(r, e), stance, best_duty, servo_speed,
                              min_time):
-        return True
+        return True, e
     m = _mark(p, leg, start, touch, lift, samples, rise, marks[1])
-    low = rise_change + _change(r, m)
-    if not m[3] or _too_slow(low + _change(m, e), stance, best_duty, servo_speed, min_time):
-        return True
+    low = rise_change + joint_change(r, m)
+    if not m[3] or _too_slow(low + joint_change(m, e), stance, best_duty, servo_speed,
+                             min_time):
+        return True, e
     d = _mark(p, leg, start, touch, lift, samples, rise, marks[2])
-    return not d[3] or _too_slow(low + _change(m, d) + _change(d, e), stance, best_duty,
-                                 servo_speed, min_time)
+    return not d[3] or _too_slow(low + joint_change(m, d) + joint_change(d, e), stance,
+                                 best_duty, servo_speed, min_time), e
 
 
 @njit(inline="always", **JIT)
@@ -280,8 +275,8 @@ def best_flat_foothold(p: NDArray[np.float64], leg: int, start: NDArray[np.float
     for i in range(n):
         stance[i] = (stance_time(halves[i], touch[i, 0], touch[i, 1], vx, vy, wz)
                      if halves[i] > 0.0 else -1.0)
-    theta, phi, alpha, ok = solve_foot(start[0], start[1], start[2], p, leg)
-    if not ok:  # every path starts outside the workspace
+    origin = solve_foot(start[0], start[1], start[2], p, leg)
+    if not origin[3]:  # every path starts outside the workspace
         return -1, -1.0
     marks = (int(math.ceil(rise * samples)), samples // 2,
              int(math.floor((1.0 - rise) * samples)), samples)
@@ -293,12 +288,13 @@ def best_flat_foothold(p: NDArray[np.float64], leg: int, start: NDArray[np.float
         s = stance[i]
         if not s > 0.0 or s / (s + min_time) < best_duty:
             break  # sorted: no later candidate can win either
-        if _cannot_win(p, leg, start, touch[i], lift, samples, rise, marks, theta, phi, alpha,
-                       s, best_duty, servo_speed, min_time):
+        skip, last = _cannot_win(p, leg, start, touch[i], lift, samples, rise, marks, origin,
+                                 s, best_duty, servo_speed, min_time)
+        if skip:
             continue
         budget = (math.inf if best < 0 else
                   s * (1.0 - best_duty) / best_duty * servo_speed * (1.0 + _BOUND_SLACK))
-        total = path_angle(p, leg, start, touch[i], lift, samples, rise, budget)
+        total = path_angle(p, leg, start, touch[i], lift, samples, rise, budget, origin, last)
         if not 0.0 <= total < math.inf:
             continue
         seconds = max(total / servo_speed, min_time)

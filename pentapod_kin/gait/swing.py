@@ -194,26 +194,37 @@ def path_point(foot: _F, target: _F, lift: float, u: float,
             foot[2] + (target[2] - foot[2]) * s + lift * height)
 
 
+#: The solve of a path point, ``theta, phi, alpha, ok``.
+Solve = tuple[float, float, float, bool]
+
+
+@njit(inline="always", **JIT)
+def joint_change(a: Solve, b: Solve) -> float:
+    """Largest joint change between two solves, radians."""
+    return max(abs(a[0] - b[0]), max(abs(a[1] - b[1]), abs(a[2] - b[2])))
+
+
 @njit(**JIT)
 def path_angle(p: _F, leg: int, foot: _F, target: _F, lift: float, samples: int, rise: float,
-               budget: float) -> float:
+               budget: float, first: Solve, last: Solve) -> float:
     """Sum over the ``samples`` steps of a swing of its largest joint change, radians.
 
-    -1 if the path leaves the workspace; inf as soon as the sum passes
-    ``budget`` (the caller's way to stop a swing that cannot be fast enough).
+    ``first`` is the solve of the path's start (``foot``) and ``last`` that of
+    its end, or any solve where ``budget`` is inf. -1 if the path leaves the
+    workspace; inf as soon as the sum so far, and the change still to come
+    to ``last`` (no path to it changes less), pass ``budget`` (the caller's way
+    to stop a swing that cannot be fast enough).
     """
     total = 0.0
-    q0 = q1 = q2 = 0.0
-    for i in range(samples + 1):
-        theta, phi, alpha, ok = solve_foot(*path_point(foot, target, lift, i / samples, rise),
-                                           p, leg)
-        if not ok:
+    q = first
+    for i in range(1, samples + 1):
+        a = solve_foot(*path_point(foot, target, lift, i / samples, rise), p, leg)
+        if not a[3]:
             return -1.0
-        if i > 0:
-            total += max(abs(theta - q0), max(abs(phi - q1), abs(alpha - q2)))
-            if total > budget:
-                return np.inf
-        q0, q1, q2 = theta, phi, alpha
+        total += joint_change(a, q)
+        if total + joint_change(a, last) > budget:
+            return np.inf
+        q = a
     return total
 
 
@@ -227,7 +238,10 @@ def swing_time(p: _F, leg: int, foot: _F, target: _F, lift: float, servo_speed: 
     The duration is the sum over ``samples`` path steps of the largest joint
     change (:func:`path_angle`), divided by the servo speed, and at least ``min_time``.
     """
-    total = path_angle(p, leg, foot, target, lift, samples, rise, np.inf)
+    first = solve_foot(foot[0], foot[1], foot[2], p, leg)  # the path's start, exactly
+    if not first[3]:
+        return -1.0
+    total = path_angle(p, leg, foot, target, lift, samples, rise, np.inf, first, first)
     return -1.0 if total < 0.0 else max(total / servo_speed, min_time)
 
 
