@@ -3,7 +3,6 @@
 import io
 import os
 import sys
-import time
 
 from pentapod_kin._core import _notice
 
@@ -34,7 +33,7 @@ def test_a_warm_cache_gets_nothing(tmp_path):
     entry = cache / f"_kernels.inverse_pose_kernel-171.{tag}.nbi"
     entry.write_text("")
     assert _notice.kernels_cached([cache], source)
-    old = time.time() - 3600  # an entry older than its source is stale
+    old = source.stat().st_mtime - 3600  # an entry older than its source is stale
     os.utime(entry, (old, old))
     assert not _notice.kernels_cached([cache], source)
 

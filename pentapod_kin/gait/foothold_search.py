@@ -24,7 +24,7 @@ from numpy.typing import NDArray
 from .._core._boundary import room_along_both_ways, solve_foot
 from .._core._config import JIT
 from .._core._exit import MAX_EVENTS
-from .swing import Solve, joint_change, path_angle, path_point, swing_time
+from .swing import Solve, joint_change, path_angle, path_solve, swing_time
 
 __all__ = [
     "STILL",
@@ -184,14 +184,6 @@ _BOUND_SLACK = 1e-9
 
 
 @njit(inline="always", **JIT)
-def _mark(p: NDArray[np.float64], leg: int, start: NDArray[np.float64],
-          touch: NDArray[np.float64], lift: float, samples: int, rise: float,
-          m: int) -> Solve:
-    """``theta, phi, alpha, ok`` of the swing's path at its sample ``m``."""
-    return solve_foot(*path_point(start, touch, lift, m / samples, rise), p, leg)
-
-
-@njit(inline="always", **JIT)
 def _too_slow(low: float, stance: float, best_duty: float, servo_speed: float,
               min_time: float) -> bool:
     """Whether a swing of at least ``low`` radians of joint change loses to ``best_duty``."""
@@ -218,20 +210,20 @@ def _cannot_win(p: NDArray[np.float64], leg: int, start: NDArray[np.float64],
     and the descent; none that could win is skipped. Also returns the end's
     solve (``first`` where the rise alone skips it).
     """
-    r = _mark(p, leg, start, touch, lift, samples, rise, marks[0])
+    r = path_solve(p, leg, start, touch, lift, samples, rise, marks[0])
     rise_change = joint_change(first, r)
     if not r[3] or _too_slow(rise_change, stance, best_duty, servo_speed, min_time):
         return True, first
-    e = _mark(p, leg, start, touch, lift, samples, rise, marks[3])
+    e = path_solve(p, leg, start, touch, lift, samples, rise, marks[3])
     if not e[3] or _too_slow(rise_change + joint_change(r, e), stance, best_duty, servo_speed,
                              min_time):
         return True, e
-    m = _mark(p, leg, start, touch, lift, samples, rise, marks[1])
+    m = path_solve(p, leg, start, touch, lift, samples, rise, marks[1])
     low = rise_change + joint_change(r, m)
     if not m[3] or _too_slow(low + joint_change(m, e), stance, best_duty, servo_speed,
                              min_time):
         return True, e
-    d = _mark(p, leg, start, touch, lift, samples, rise, marks[2])
+    d = path_solve(p, leg, start, touch, lift, samples, rise, marks[2])
     return not d[3] or _too_slow(low + joint_change(m, d) + joint_change(d, e), stance,
                                  best_duty, servo_speed, min_time), e
 

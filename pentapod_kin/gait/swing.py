@@ -204,6 +204,13 @@ def joint_change(a: Solve, b: Solve) -> float:
     return max(abs(a[0] - b[0]), max(abs(a[1] - b[1]), abs(a[2] - b[2])))
 
 
+@njit(inline="always", **JIT)
+def path_solve(p: _F, leg: int, foot: _F, target: _F, lift: float, samples: int, rise: float,
+               i: int) -> Solve:
+    """Solve the swing's path at its sample ``i`` of ``samples`` (theta, phi, alpha, ok)."""
+    return solve_foot(*path_point(foot, target, lift, i / samples, rise), p, leg)
+
+
 @njit(**JIT)
 def path_angle(p: _F, leg: int, foot: _F, target: _F, lift: float, samples: int, rise: float,
                budget: float, first: Solve, last: Solve) -> float:
@@ -218,7 +225,7 @@ def path_angle(p: _F, leg: int, foot: _F, target: _F, lift: float, samples: int,
     total = 0.0
     q = first
     for i in range(1, samples + 1):
-        a = solve_foot(*path_point(foot, target, lift, i / samples, rise), p, leg)
+        a = path_solve(p, leg, foot, target, lift, samples, rise, i)
         if not a[3]:
             return -1.0
         total += joint_change(a, q)
