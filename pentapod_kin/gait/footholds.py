@@ -24,6 +24,7 @@ from .._core._boundary import room_along, solve_foot
 from .._core._config import JIT
 from .._core._exit import MAX_EVENTS
 from .._core._frames import rotation_rows, to_body
+from .._core._typed_call import TypedCall
 from ..frames import pose_rotation
 from ..robot import Robot
 from .foothold_search import (
@@ -112,9 +113,9 @@ def _young_swings(walk: Walk) -> list[int]:
 
     In Python floats: quicker than the masks of the (n,) arrays.
     """
-    return [leg for leg, (down, works, u) in enumerate(zip(
-        walk.contact.tolist(), walk.active.tolist(), walk.phase.tolist(), strict=True))
-        if not down and works and u < YOUNG]
+    contact, active, phase = walk.contact.tolist(), walk.active.tolist(), walk.phase.tolist()
+    return [leg for leg, down in enumerate(contact)
+            if not down and active[leg] and phase[leg] < YOUNG]
 
 
 class Footholds:
@@ -137,6 +138,8 @@ class Footholds:
                         params.rise_fraction)
         # each leg's last foothold index, timed first by the next search (speed only)
         self._winners = np.full(robot.n_legs, -1, dtype=np.int64)
+        # the kernels of every tick, called without the dispatcher's typing
+        self._stance_times, self._replan_kernel = TypedCall(stance_times), TypedCall(replan_flat)
         self._buffers = (self._bases, self._half, self._touch, self._halves)
         self._support_points: list[np.ndarray] = []
 
@@ -165,9 +168,9 @@ class Footholds:
         """
         out = np.empty(walk.feet.shape[0])
         p = self.params
-        stance_times(walk.pose, walk.feet, command, -1 if leg is None else leg, walk.leg_params,
-                     self.robot._boundary_params, p.lift_height, p.lookahead_step,
-                     p.lookahead_tolerance, p.foothold_margin, out)
+        self._stance_times.call(walk.pose, walk.feet, command, -1 if leg is None else leg,
+                                walk.leg_params, self.robot._boundary_params, p.lift_height,
+                                p.lookahead_step, p.lookahead_tolerance, p.foothold_margin, out)
         return out
 
     def swing_time(self, walk: Walk, leg: int, target: np.ndarray, lift: float) -> float:
@@ -297,7 +300,8 @@ class Footholds:
         for leg in young:
             direction = _chord_direction(command, *walk.neutral[leg, :2].tolist())
             along[leg] = (math.nan, math.nan) if direction is None else direction
-        replan_flat(walk.leg_params, self.robot._boundary_params, walk.contact, walk.active,
-                    walk.phase, walk.neutral, -float(walk.pose[2]), along, self._offsets,
-                    *rule, *self._band, walk.swing_body, walk.command, *self._timing,
-                    *self._buffers, self._winners, walk.target_body, walk.swing_lift)
+        self._replan_kernel.call(
+            walk.leg_params, self.robot._boundary_params, walk.contact, walk.active, walk.phase,
+            walk.neutral, -float(walk.pose[2]), along, self._offsets, *rule, *self._band,
+            walk.swing_body, walk.command, *self._timing, *self._buffers, self._winners,
+            walk.target_body, walk.swing_lift)

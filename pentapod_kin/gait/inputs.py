@@ -16,9 +16,12 @@ __all__ = ["as_command", "as_numbers", "as_pose"]
 
 def as_command(command: Any) -> np.ndarray:
     """``command`` as a finite float64 ``(3,)`` array, else ValueError naming it."""
-    if (type(command) is tuple and len(command) == 3 and all(type(v) is float for v in command)
-            and all(map(math.isfinite, command))):
-        return np.array(command)  # a joystick's tuple each tick: the checks below, faster
+    if type(command) is tuple and len(command) == 3:
+        # a joystick's tuple each tick: the checks below, faster
+        vx, vy, wz = command
+        if (type(vx) is float and type(vy) is float and type(wz) is float
+                and math.isfinite(vx) and math.isfinite(vy) and math.isfinite(wz)):
+            return np.array(command)
     try:
         c = np.asarray(command, dtype=np.float64)
     except (TypeError, ValueError) as exc:

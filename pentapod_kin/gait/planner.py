@@ -30,6 +30,7 @@ import numpy as np
 from numpy.typing import ArrayLike
 
 from .._arrays import check_robot
+from .._core._typed_call import TypedCall
 from .._scalars import leg_indices, positive, real
 from ..frames import pose_rotation
 from ..robot import Robot
@@ -167,6 +168,8 @@ command_timeout, touchdown_speed : optional
         # within a tick shakes the three feet down (the walk's stops are rare)
         self._brake = (0.5 / p.max_acceleration if p.max_acceleration is not None
                        and self._disabled else 0.0)
+        # every tick's two kernels, called without the dispatcher's typing
+        self._body_kernel, self._swing_tick = TypedCall(body_kernel), TypedCall(swing_tick)
         self.t = 0.0
         active = np.ones(robot.n_legs, dtype=np.bool_)
         active[list(self._disabled)] = False
@@ -427,7 +430,7 @@ command_timeout, touchdown_speed : optional
         if self._settling or sensed is not None:
             self._settle_body()
         # low swing feet are held over the ground: no scuff at lift-off or touchdown
-        w.scale = body_kernel(
+        w.scale = self._body_kernel.call(
             posing.leg_params, w.pose, twist, w.settle, posing.offset, posing.step, self._dt,
             w.feet, w.contact, w.angles, self._max_step, p.min_margin,
             p.min_margin + p.lift_margin_buffer, p.lift_height, w.target_body, w.swing_body,
@@ -444,7 +447,7 @@ command_timeout, touchdown_speed : optional
         level = self._ground.flat
         if not (level or w.all_down()):
             hold_in_world(w, self._ground, rise)
-        w.margin = swing_tick(
+        w.margin = self._swing_tick.call(
             w.leg_params, w.pose, w.feet, w.swing_body, w.contact, w.phase, w.target_body,
             w.target_world, w.start_z, w.swing_lift, self._du_max, w.angles, self._max_step,
             math.inf if sensed is None else p.touchdown_speed * self._dt, w.active, rise,
