@@ -264,7 +264,8 @@ def support_margin(points_xy, com_xy):
 
     def segment_distance(a, b):
         ab = b - a
-        s = np.clip(np.dot(com - a, ab) / np.dot(ab, ab), 0.0, 1.0)
+        length2 = np.dot(ab, ab)  # 0 for corners that coincide, as far as float64 sees
+        s = 0.0 if length2 == 0.0 else np.clip(np.dot(com - a, ab) / length2, 0.0, 1.0)
         return float(np.hypot(*(com - (a + s * ab))))
 
     edges = list(zip(hull, np.roll(hull, -1, axis=0), strict=True))
@@ -293,8 +294,10 @@ def nearest_in_triangle(corners, point, margin):
         b, c = c, b
     ring = [a, b, c]
     edges = list(zip(ring, ring[1:] + ring[:1], strict=True))
-    lengths = [np.linalg.norm(q - p) for p, q in edges]
+    lengths = [math.hypot(*(q - p)) for p, q in edges]  # no underflow of the squares
     perimeter = sum(lengths)
+    if perimeter == 0.0:  # one point three times: no inside
+        return a, 0.0
     inradius = abs(_cross2(b - a, c - a)) / perimeter
     if margin >= inradius:
         # incentre: corners weighted by their opposite sides (|bc|, |ca|, |ab|)
