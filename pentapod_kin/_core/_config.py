@@ -22,6 +22,13 @@ JIT: dict[str, Any] = {"cache": True, "nogil": True, "fastmath": FASTMATH, "erro
 #: is over before another thread could have used it.
 POSE_JIT: dict[str, Any] = {**JIT, "nogil": False}
 
+#: The same, for kernels that allocate nothing and are called many times a
+#: tick: without Numba's reference counting (``_nrt``), a function takes each
+#: array argument with an atomic increment and gives it back with a decrement,
+#: and an inlined helper taking an array adds a pair at each call; measured
+#: with gdb on the planner's tick, some 200 such pairs a tick, about 3 us.
+LEAF_JIT: dict[str, Any] = {**JIT, "_nrt": False}
+
 #: The same, for the multi-threaded variants of the batch kernels.
 PARALLEL_JIT: dict[str, Any] = {**JIT, "parallel": True}
 

@@ -36,7 +36,7 @@ import math
 import numpy as np
 from numba import njit, types
 
-from ._config import JIT, POSE_JIT
+from ._config import JIT, LEAF_JIT, POSE_JIT
 from ._leg import ik_constants, solve_leg
 from ._params import (
     BOUNDARY_COXA,
@@ -164,13 +164,13 @@ def _next_event(events, t):
     return min(min(b0, b1), min(b2, b3))
 
 
-@njit(**JIT)
+@njit(**LEAF_JIT)
 def _inside(px, py, pz, ux, uy, t, p, leg):
     """Whether the foot ``t`` along the ray is in the workspace (not inlined: one copy)."""
     return solve_leg(px + t * ux, py + t * uy, pz, ik_constants(p, leg))[3]
 
 
-@njit(**JIT)
+@njit(**LEAF_JIT)
 def _inside_both(px, py, pz, ux, uy, t1, t2, p, leg):
     """:func:`_inside` at ``t1`` and at ``t2``: two solves that do not wait on each other."""
     k = ik_constants(p, leg)
@@ -178,7 +178,7 @@ def _inside_both(px, py, pz, ux, uy, t1, t2, p, leg):
             solve_leg(px + t2 * ux, py + t2 * uy, pz, k)[3])
 
 
-@njit(**JIT)
+@njit(**LEAF_JIT)
 def _bisect(px, py, pz, ux, uy, inside, outside, p, leg, tol):
     """Return the last inside point, within ``tol``, between an inside and an outside one."""
     while outside - inside > tol:
@@ -190,7 +190,7 @@ def _bisect(px, py, pz, ux, uy, inside, outside, p, leg, tol):
     return inside
 
 
-@njit(**JIT)
+@njit(**LEAF_JIT)
 def _exit_beyond(px, py, pz, ux, uy, p, leg, tol, events, t, last_in):
     """Go on with the search of :func:`exit_distance` from the crossing ``t``.
 
@@ -214,7 +214,7 @@ def _exit_beyond(px, py, pz, ux, uy, p, leg, tol, events, t, last_in):
     return _bisect(px, py, pz, ux, uy, last_in, inside, p, leg, tol)
 
 
-@njit(**JIT)
+@njit(**LEAF_JIT)
 def exit_distance(px, py, pz, dx, dy, p, q, leg, tol, events):
     """How far the foot ``(px, py, pz)`` moves along ``(dx, dy)`` inside the workspace.
 
@@ -236,7 +236,7 @@ def exit_distance(px, py, pz, dx, dy, p, q, leg, tol, events):
     return _exit_along(px, py, pz, ux, uy, p, leg, tol, events)
 
 
-@njit(**JIT)
+@njit(**LEAF_JIT)
 def exit_distances_both_ways(px, py, pz, dx, dy, p, q, leg, tol, events, reverse):
     """:func:`exit_distance` along ``(dx, dy)`` and along ``(-dx, -dy)``: the crossings once.
 

@@ -16,7 +16,7 @@ from numba import njit
 from numpy.typing import NDArray
 
 from .._core._boundary import solve_foot
-from .._core._config import JIT
+from .._core._config import JIT, LEAF_JIT
 from .._core._frames import rotation_rows, to_body, to_world
 from .._core._params import N_PARAMS
 from ..frames import pose_to_body, pose_to_world
@@ -41,7 +41,7 @@ def profile(u: float, rise: float) -> tuple[float, float]:
     return progress, r * r * (3.0 - 2.0 * r)
 
 
-@njit(**JIT)
+@njit(**LEAF_JIT)
 def solve_within(p: _F, leg: int, bx: float, by: float, bz: float, prev: _F, max_step: float,
                  out_angles: _F) -> bool:
     """IK of one body-frame foot, checked against the limits and ``max_step``.
@@ -211,7 +211,7 @@ def path_solve(p: _F, leg: int, foot: _F, target: _F, lift: float, samples: int,
     return solve_foot(*path_point(foot, target, lift, i / samples, rise), p, leg)
 
 
-@njit(**JIT)
+@njit(**LEAF_JIT)
 def path_angle(p: _F, leg: int, foot: _F, target: _F, lift: float, samples: int, rise: float,
                budget: float, first: Solve, last: Solve) -> float:
     """Sum over the ``samples`` steps of a swing of its largest joint change, radians.
@@ -235,7 +235,7 @@ def path_angle(p: _F, leg: int, foot: _F, target: _F, lift: float, samples: int,
     return total
 
 
-@njit(**JIT)
+@njit(**LEAF_JIT)
 def swing_time(p: _F, leg: int, foot: _F, target: _F, lift: float, servo_speed: float,
                min_time: float, samples: int, rise: float) -> float:
     """Time-optimal duration of a body-frame swing from ``foot`` to ``target``.
