@@ -3,11 +3,14 @@
 import numpy as np
 from hypothesis import given
 from hypothesis import strategies as st
+from numba import njit
 
 import pentapod_kin as pk
 from pentapod_kin import frames
+from pentapod_kin._core._exit import MAX_EVENTS
 from pentapod_kin.gait import Planner, simulate
 from pentapod_kin.gait.foothold_search import (
+    _longest_first,
     apply_chord_rule,
     best_duty,
     best_flat_foothold,
@@ -24,6 +27,8 @@ from . import reference
 ROBOT = pk.Robot()
 P = Planner(ROBOT, 0.01).params
 STEP, TOL = P.lookahead_step, P.lookahead_tolerance
+#: The exits' scratch that chord_halves takes.
+EXIT_SCRATCH = (np.empty(MAX_EVENTS), np.empty(MAX_EVENTS))
 #: The kernels' closed forms give the exit within TOL inside it; the two IKs may
 #: disagree on a point within round-off of it, which moves it by at most one more TOL.
 ROOM_TOL = 2 * TOL
@@ -60,7 +65,8 @@ def test_chord_halves_match_the_reference(leg, angle, dz):
     offsets = np.linspace(-1.0, 1.0, P.chord_count)
     bases, half = np.empty((offsets.size, 2)), np.empty(offsets.size)
     chord_halves(ROBOT._params, ROBOT._boundary_params, leg, neutral, along, offsets,
-                 P.chord_span, P.lift_height, STEP, TOL, P.foothold_margin, bases, half, False)
+                 P.chord_span, P.lift_height, STEP, TOL, P.foothold_margin, bases, half, False,
+                 *EXIT_SCRATCH)
     want_bases, want_half = reference.chord_halves(ROBOT, leg, neutral.tolist(), along.tolist(),
                                                    offsets.tolist(), P.chord_span,
                                                    P.lift_height, P.foothold_margin)
@@ -70,7 +76,7 @@ def test_chord_halves_match_the_reference(leg, angle, dz):
     centred = np.empty(offsets.size)
     chord_halves(ROBOT._params, ROBOT._boundary_params, leg, neutral, along, offsets,
                  P.chord_span, P.lift_height, STEP, TOL, P.foothold_margin, bases, centred,
-                 True)
+                 True, *EXIT_SCRATCH)
     np.testing.assert_array_equal(centred, np.where(offsets == 0.0, half, -1.0))
     rule = half.copy()
     assert apply_chord_rule(rule, offsets, True, 0.01) == bool(min(half[offsets == 0.0], 0.01) > 0)
@@ -119,7 +125,8 @@ def test_the_bounded_foothold_search_finds_the_full_searchs_foothold(k, leg, com
     offsets = np.linspace(-1.0, 1.0, P.chord_count)
     bases, half = np.empty((offsets.size, 2)), np.empty(offsets.size)
     chord_halves(ROBOT._params, ROBOT._boundary_params, leg, neutral, along, offsets,
-                 P.chord_span, P.lift_height, STEP, TOL, P.foothold_margin, bases, half, False)
+                 P.chord_span, P.lift_height, STEP, TOL, P.foothold_margin, bases, half, False,
+                 *EXIT_SCRATCH)
     if centred:  # the crawl's rule: the middle chord only
         half = np.where(offsets == 0.0, half, -1.0)
     touch, halves = np.empty((2 * offsets.size, 3)), np.empty(2 * offsets.size)
@@ -132,7 +139,8 @@ def test_the_bounded_foothold_search_finds_the_full_searchs_foothold(k, leg, com
     swing_times(*args, touch, *timing, swing)
     want = best_duty(halves, touch, swing, np.ones(touch.shape[0], dtype=bool),
                      np.array(command))
-    got, seconds = best_flat_foothold(*args, halves, touch, np.array(command), *timing, first)
+    got, seconds = best_flat_foothold(*args, halves, touch, np.array(command), *timing, first,
+                                      np.empty(halves.size), np.empty(halves.size, np.int64))
     assert got == want
     # the same sum over the path, divided by the servo speed: the fastmath flag
     # ``arcp`` may take the division as a product with the reciprocal (an ulp)
@@ -203,3 +211,18 @@ def test_the_level_ground_replan_chooses_each_young_swing_as_choose_does(ticks, 
     footholds.replan(walk, rule)
     np.testing.assert_array_equal(walk.target_body, want_target)
     np.testing.assert_array_equal(walk.swing_lift, want_lift)
+
+
+@njit
+def _order_of(stance):
+    order = np.empty(stance.size, dtype=np.int64)
+    _longest_first(stance, stance.size, order)
+    return order
+
+
+@given(st.lists(st.sampled_from([-1.0, 0.0, 0.2, 0.2, 0.5, np.inf, -np.inf, np.nan])
+                | st.floats(-1.0, 1.0), min_size=0, max_size=18))
+def test_the_searchs_candidate_order_is_numpys_stable_sort_longest_first(values):
+    # ties keep their index order and NaN goes last, as np.argsort of the negated stances
+    stance = np.array(values, dtype=np.float64)
+    np.testing.assert_array_equal(_order_of(stance), np.argsort(-stance, kind="mergesort"))

@@ -22,8 +22,7 @@ from numba import njit
 from numpy.typing import NDArray
 
 from .._core._boundary import room_along_both_ways, solve_foot
-from .._core._config import JIT
-from .._core._exit import MAX_EVENTS
+from .._core._config import JIT, LEAF_JIT
 from .swing import Solve, joint_change, path_angle, path_solve, swing_time
 
 __all__ = [
@@ -100,12 +99,13 @@ def _nan_min(a: float, b: float) -> float:
     return a if math.isnan(a) or a < b else b
 
 
-@njit(**JIT)
+@njit(**LEAF_JIT)
 def chord_halves(p: NDArray[np.float64], q: NDArray[np.float64], leg: int,
                  neutral: NDArray[np.float64], along: NDArray[np.float64],
                  offsets: NDArray[np.float64], span: float, lift: float, step: float,
                  tol: float, foothold_margin: float, bases: NDArray[np.float64],
-                 half: NDArray[np.float64], centred_only: bool) -> None:
+                 half: NDArray[np.float64], centred_only: bool, events: NDArray[np.float64],
+                 reverse: NDArray[np.float64]) -> None:
     """Half-stance each chord of a foothold band allows, for :meth:`Footholds.choose`.
 
     Chord ``i`` runs along the unit ``along`` through ``bases[i]``, the
@@ -114,11 +114,11 @@ def chord_halves(p: NDArray[np.float64], q: NDArray[np.float64], leg: int,
     backwards, at ground height and at ``lift`` above, less
     ``foothold_margin`` (NaN where a distance is). With ``centred_only``
     (the crawl's :class:`ChordRule`, which keeps no other) only the centred
-    chord is measured, the others get -1.
+    chord is measured, the others get -1. ``events`` and ``reverse`` are the
+    exits' scratch, :data:`~pentapod_kin._core._exit.MAX_EVENTS` floats each.
     """
     ax, ay = along[0], along[1]
     cx, cy = -ay, ax
-    events, reverse = np.empty(MAX_EVENTS), np.empty(MAX_EVENTS)
     for i in range(offsets.size):
         shift = span * offsets[i]
         bx = neutral[0] + shift * cx
@@ -229,6 +229,28 @@ def _cannot_win(p: NDArray[np.float64], leg: int, start: NDArray[np.float64],
 
 
 @njit(inline="always", **JIT)
+def _longest_first(stance: NDArray[np.float64], n: int, order: NDArray[np.int64]) -> None:
+    """Write into ``order[:n]`` the indices of ``stance[:n]``, longest first, ties in index order.
+
+    ``np.argsort(-stance, kind="mergesort")`` (NaN last), without making an
+    array: an insertion sort, for the search's few candidates.
+    """
+    for i in range(n):
+        key = -stance[i]
+        j = i
+        while j > 0 and _after(-stance[order[j - 1]], key):
+            order[j] = order[j - 1]
+            j -= 1
+        order[j] = i
+
+
+@njit(inline="always", **JIT)
+def _after(a: float, b: float) -> bool:
+    """Whether ``a`` sorts after ``b`` ascending, NaN last (NumPy's order)."""
+    return a > b or (math.isnan(a) and not math.isnan(b))
+
+
+@njit(inline="always", **JIT)
 def _to_front(order: NDArray[np.int64], first: int) -> None:
     """Move the entry ``first`` of ``order`` to its front, the others keeping their order."""
     at = 0
@@ -239,12 +261,13 @@ def _to_front(order: NDArray[np.int64], first: int) -> None:
     order[0] = first
 
 
-@njit(**JIT)
+@njit(**LEAF_JIT)
 def best_flat_foothold(p: NDArray[np.float64], leg: int, start: NDArray[np.float64],
                        halves: NDArray[np.float64], touch: NDArray[np.float64],
                        command: NDArray[np.float64], lift: float, servo_speed: float,
-                       min_time: float, samples: int, rise: float,
-                       first: int) -> tuple[int, float]:
+                       min_time: float, samples: int, rise: float, first: int,
+                       stance: NDArray[np.float64],
+                       order: NDArray[np.int64]) -> tuple[int, float]:
     """:func:`best_duty` of :func:`~.swing.swing_times` from ``start``, on level ground.
 
     Returns the index and that swing's time (``-1, -1.0`` if none is fit).
@@ -260,10 +283,10 @@ def best_flat_foothold(p: NDArray[np.float64], leg: int, start: NDArray[np.float
     command, so the bounds skip most others from the start. The answer
     does not depend on it: every skip is of a swing strictly worse than
     one already timed, and ties go to the lower index whatever the order.
+    ``stance`` and ``order`` are scratch of at least ``halves.size``.
     """
     vx, vy, wz = command[0], command[1], command[2]
     n = halves.size
-    stance = np.empty(n)
     for i in range(n):
         stance[i] = (stance_time(halves[i], touch[i, 0], touch[i, 1], vx, vy, wz)
                      if halves[i] > 0.0 else -1.0)
@@ -273,10 +296,11 @@ def best_flat_foothold(p: NDArray[np.float64], leg: int, start: NDArray[np.float
     marks = (int(math.ceil(rise * samples)), samples // 2,
              int(math.floor((1.0 - rise) * samples)), samples)
     best, best_duty, best_time = -1, -math.inf, -1.0
-    order = np.argsort(-stance, kind="mergesort")
+    _longest_first(stance, n, order)
     if 0 <= first < n and stance[first] > 0.0:
         _to_front(order, first)
-    for i in order:
+    for k in range(n):
+        i = order[k]
         s = stance[i]
         if not s > 0.0 or s / (s + min_time) < best_duty:
             break  # sorted: no later candidate can win either
@@ -296,13 +320,14 @@ def best_flat_foothold(p: NDArray[np.float64], leg: int, start: NDArray[np.float
     return best, best_time
 
 
-@njit(**JIT)
+@njit(**LEAF_JIT)
 def foothold_band(p: NDArray[np.float64], q: NDArray[np.float64], leg: int,
                   neutral: NDArray[np.float64], along: NDArray[np.float64],
                   offsets: NDArray[np.float64], centred_only: bool, max_half: float,
                   span: float, lift: float, step: float, tol: float, foothold_margin: float,
                   short: float, bases: NDArray[np.float64], half: NDArray[np.float64],
-                  touch: NDArray[np.float64], halves: NDArray[np.float64]) -> bool:
+                  touch: NDArray[np.float64], halves: NDArray[np.float64],
+                  events: NDArray[np.float64], reverse: NDArray[np.float64]) -> bool:
     """Write a band's candidate footholds (body frame, ``neutral``'s height); False if none.
 
     :func:`chord_halves`, the :class:`ChordRule` ``(centred_only, max_half)``
@@ -310,14 +335,14 @@ def foothold_band(p: NDArray[np.float64], q: NDArray[np.float64], leg: int,
     shorter one nearer its centre) into ``touch`` and ``halves``.
     """
     chord_halves(p, q, leg, neutral, along, offsets, span, lift, step, tol, foothold_margin,
-                 bases, half, centred_only)
+                 bases, half, centred_only, events, reverse)
     if not apply_chord_rule(half, offsets, centred_only, max_half):
         return False
     foothold_candidates(half, bases, along, neutral[2], short, touch, halves)
     return True
 
 
-@njit(**JIT)
+@njit(**LEAF_JIT)
 def flat_foothold(p: NDArray[np.float64], q: NDArray[np.float64], leg: int,
                   neutral: NDArray[np.float64], along: NDArray[np.float64],
                   offsets: NDArray[np.float64], centred_only: bool, max_half: float,
@@ -326,23 +351,28 @@ def flat_foothold(p: NDArray[np.float64], q: NDArray[np.float64], leg: int,
                   servo_speed: float, min_time: float, samples: int, rise: float,
                   bases: NDArray[np.float64], half: NDArray[np.float64],
                   touch: NDArray[np.float64], halves: NDArray[np.float64],
-                  winners: NDArray[np.int64]) -> tuple[int, float]:
+                  winners: NDArray[np.int64], events: NDArray[np.float64],
+                  reverse: NDArray[np.float64], stance: NDArray[np.float64],
+                  order: NDArray[np.int64]) -> tuple[int, float]:
     """:meth:`Footholds.choose`'s search on level ground, in one call.
 
     :func:`foothold_band` and :func:`best_flat_foothold`: the index of the
     foothold in ``touch`` and its swing time, or ``-1, -1.0`` if none is fit.
     ``winners[leg]``, the leg's last answer, is timed first and gets this one.
+    The last four arrays are scratch (:func:`chord_halves`, :func:`best_flat_foothold`).
     """
     best, seconds = -1, -1.0
     if foothold_band(p, q, leg, neutral, along, offsets, centred_only, max_half, span,
-                     lift, step, tol, foothold_margin, short, bases, half, touch, halves):
+                     lift, step, tol, foothold_margin, short, bases, half, touch, halves,
+                     events, reverse):
         best, seconds = best_flat_foothold(p, leg, start, halves, touch, command, lift,
-                                           servo_speed, min_time, samples, rise, winners[leg])
+                                           servo_speed, min_time, samples, rise, winners[leg],
+                                           stance, order)
     winners[leg] = best
     return best, seconds
 
 
-@njit(**JIT)
+@njit(**LEAF_JIT)
 def replan_flat(p: NDArray[np.float64], q: NDArray[np.float64], contact: NDArray[np.bool_],
                 active: NDArray[np.bool_], phase: NDArray[np.float64],
                 neutral: NDArray[np.float64], ground: float, along: NDArray[np.float64],
@@ -352,16 +382,18 @@ def replan_flat(p: NDArray[np.float64], q: NDArray[np.float64], contact: NDArray
                 servo_speed: float, min_time: float, samples: int, rise: float,
                 bases: NDArray[np.float64], half: NDArray[np.float64],
                 touch: NDArray[np.float64], halves: NDArray[np.float64],
-                winners: NDArray[np.int64], target_body: NDArray[np.float64],
-                swing_lift: NDArray[np.float64]) -> None:
+                winners: NDArray[np.int64], events: NDArray[np.float64],
+                reverse: NDArray[np.float64], stance: NDArray[np.float64],
+                order: NDArray[np.int64], point: NDArray[np.float64],
+                target_body: NDArray[np.float64], swing_lift: NDArray[np.float64]) -> None:
     """:meth:`Footholds.replan` on level ground, every young swing in one call.
 
     A swing is young before phase :data:`YOUNG`. Its foothold is :func:`flat_foothold`'s
     from ``neutral[leg]`` at ``ground`` height along ``along[leg]`` (NaN for a
     foot that stands still: the neutral point), kept with swing height
-    ``lift`` if the swing there is in reach.
+    ``lift`` if the swing there is in reach. ``point`` (3,) is scratch, as the
+    four arrays before it (:func:`flat_foothold`).
     """
-    point = np.empty(3)
     for leg in range(contact.size):
         if contact[leg] or not active[leg] or not phase[leg] < YOUNG:
             continue
@@ -372,7 +404,7 @@ def replan_flat(p: NDArray[np.float64], q: NDArray[np.float64], contact: NDArray
                                           max_half, span, lift, step, tol, foothold_margin,
                                           short, swing_body[leg], command, servo_speed,
                                           min_time, samples, rise, bases, half, touch, halves,
-                                          winners)
+                                          winners, events, reverse, stance, order)
         if best >= 0:
             target = touch[best]
         else:  # the neutral point, not timed by the search

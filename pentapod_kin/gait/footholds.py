@@ -141,6 +141,11 @@ class Footholds:
         # the kernels of every tick, called without the dispatcher's typing
         self._stance_times, self._replan_kernel = TypedCall(stance_times), TypedCall(replan_flat)
         self._buffers = (self._bases, self._half, self._touch, self._halves)
+        # the search's scratch: the exits' two, each candidate's stance and their order
+        self._scratch = (np.empty(MAX_EVENTS), np.empty(MAX_EVENTS),
+                         np.empty(2 * params.chord_count),
+                         np.empty(2 * params.chord_count, dtype=np.int64))
+        self._point = np.empty(3)
         self._support_points: list[np.ndarray] = []
 
     def find_support_points(self, neutral: np.ndarray) -> None:
@@ -231,9 +236,9 @@ class Footholds:
         start = walk.swing_start(leg)
         if self.ground.flat:
             best, seconds = flat_foothold(*band, start, command, *self._timing, *buffers,
-                                          self._winners)
+                                          self._winners, *self._scratch)
             return (touch[best].copy(), seconds) if best >= 0 else (neutral, None)
-        if not foothold_band(*band, *buffers):
+        if not foothold_band(*band, *buffers, *self._scratch[:2]):
             return neutral, None
         touch = self.ground.body(walk.pose, touch)
         swing = self._swing
@@ -304,4 +309,4 @@ class Footholds:
             walk.leg_params, self.robot._boundary_params, walk.contact, walk.active, walk.phase,
             walk.neutral, -float(walk.pose[2]), along, self._offsets, *rule, *self._band,
             walk.swing_body, walk.command, *self._timing, *self._buffers, self._winners,
-            walk.target_body, walk.swing_lift)
+            *self._scratch, self._point, walk.target_body, walk.swing_lift)
