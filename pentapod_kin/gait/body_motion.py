@@ -23,11 +23,11 @@ from numba import njit
 from numpy.typing import NDArray
 
 from .._core._boundary import solve_foot
-from .._core._config import JIT
+from .._core._config import JIT, LEAF_JIT
 from .._core._frames import integrate, rotation_rows, to_body, to_world
 from .._core._params import N_PARAMS
 from .posing import set_offset
-from .stability import due_margins, landed_feet, margin
+from .stability import due_margins, landed_feet, margin_into
 from .swing import solve_within, swing_masks
 
 __all__: list[str] = []
@@ -65,7 +65,7 @@ def acceleration_scale(twist: _F, velocity: _F, linear: float, angular: float) -
     return min(max(scale, 0.0), 1.0)
 
 
-@njit(**JIT)
+@njit(**LEAF_JIT)
 def _held_stays(p: _F, leg: int, r: _Rows, new_pose: _F, feet: _F, held_world: _F, prev: _F,
                 max_step: float, angles: _F) -> bool:
     """Whether a held swing foot can reach its held point and stay where it is in the world."""
@@ -81,7 +81,7 @@ def _held_stays(p: _F, leg: int, r: _Rows, new_pose: _F, feet: _F, held_world: _
     return still
 
 
-@njit(**JIT)
+@njit(**LEAF_JIT)
 def _swing_way(p: _F, leg: int, swing_body: _F, target_body: _F, lift: float) -> bool:
     """Whether a swing foot's ways to its target are in reach.
 
@@ -105,7 +105,7 @@ def _swing_way(p: _F, leg: int, swing_body: _F, target_body: _F, lift: float) ->
     return True
 
 
-@njit(**JIT)
+@njit(**LEAF_JIT)
 def com(p: _F, pose: _F, r: _Rows, offset: _F, step: _F, com_body: _F) -> tuple[float, float]:
     """World ``x, y`` of the centre of mass: ``com_body`` from the body origin.
 
@@ -120,19 +120,20 @@ def com(p: _F, pose: _F, r: _Rows, offset: _F, step: _F, com_body: _F) -> tuple[
     return x, y
 
 
-@njit(**JIT)
+@njit(**LEAF_JIT)
 def feasible(p: _F, pose: _F, twist: _F, settle: _F, offset: _F, step: _F, scale: float,
              dt: float, feet: _F, stance: _B, prev: _F, max_step: float, floor: float,
              lift: float, target_body: _F, swing_body: _F, due: _B, due_floor: _F,
              landed: _F, margins: _F, kept: _B, held: _B, held_world: _F, active: _B,
-             com_body: _F, brake: float, new_pose: _F, angles: _F) -> bool:
+             com_body: _F, brake: float, new_pose: _F, angles: _F, scratch: _F,
+             others: _B) -> bool:
     """Whether ``scale`` of the twist (and the settle and step) keeps every limit.
 
     The margins hold where the centre of mass would stop, ``brake`` times the
     speed squared further on (``brake`` 0: where it is).
 
     Writes the pose, and with posed parameters ``p`` the offset ``offset + step``
-    into them.
+    into them. ``scratch`` and ``others`` are :func:`~.stability.due_margins`'.
     """
     integrate(pose, scale * twist[0], scale * twist[1], scale * twist[2], dt, new_pose)
     new_pose[2] += settle[0]
@@ -174,10 +175,10 @@ def feasible(p: _F, pose: _F, twist: _F, settle: _F, offset: _F, step: _F, scale
         # the way to a stop at the largest acceleration, v^2 / (2 a), along the motion
         ahead = brake * math.hypot(dx, dy) / (dt * dt)
         cx, cy = cx + ahead * dx, cy + ahead * dy
-    if margin(feet, stance, cx, cy) < floor:
+    if margin_into(feet, stance, cx, cy, scratch) < floor:
         return False
     landed_feet(new_pose, feet, stance, target_body, landed)
-    due_margins(landed, stance, due, active, cx, cy, margins)
+    due_margins(landed, stance, due, active, cx, cy, margins, scratch, others)
     for leg in range(feet.shape[0]):
         if margins[leg] < due_floor[leg]:
             return False
@@ -227,6 +228,8 @@ def body_kernel(p: _F, pose: _F, twist: _F, settle: _F, offset: _F, step: _F, dt
     # the limits a leg keeps if it keeps them now: a stance foot liftable, a
     # posed swing foot with its ways on to its target
     kept = np.empty(n, dtype=np.bool_)
+    # the margins' scratch, made once for the tick's many margins
+    scratch, others = np.empty((4, 2 * n)), np.empty(n, dtype=np.bool_)
     posed = p.shape[1] > N_PARAMS
     r = rotation_rows(pose[3], pose[4], pose[5])
     for leg in range(n):
@@ -240,10 +243,10 @@ def body_kernel(p: _F, pose: _F, twist: _F, settle: _F, offset: _F, step: _F, dt
             # a held point already out of reach is let go (the foot follows the body)
             held[leg] = solve_foot(bx, by, bz, p, leg)[3]
     cx, cy = com(p, pose, r, offset, np.zeros(6), com_body)
-    floor = min(min_margin, margin(feet, stance, cx, cy))
+    floor = min(min_margin, margin_into(feet, stance, cx, cy, scratch))
     due_floor = np.empty(n)
     landed_feet(pose, feet, stance, target_body, landed)
-    due_margins(landed, stance, due, active, cx, cy, due_floor)
+    due_margins(landed, stance, due, active, cx, cy, due_floor, scratch, others)
     for leg in range(n):
         due_floor[leg] = min(due_floor[leg], lift_margin)
 
@@ -251,7 +254,7 @@ def body_kernel(p: _F, pose: _F, twist: _F, settle: _F, offset: _F, step: _F, dt
         return feasible(p, pose, twist, settle, offset, step, scale, dt, feet, stance, prev,
                         max_step, floor, lift, target_body, swing_body, due, due_floor, landed,
                         margins, kept, held, held_world, active, com_body, brake, new_pose,
-                        angles)
+                        angles, scratch, others)
 
     if (settle[0] != 0.0 or settle[1] != 0.0 or settle[2] != 0.0
             or np.any(step != 0.0)):

@@ -15,7 +15,7 @@ import numpy as np
 from numba import njit
 from numpy.typing import NDArray
 
-from .._core._config import JIT
+from .._core._config import JIT, LEAF_JIT
 from .._core._frames import rotation_rows, to_world
 
 __all__ = ["convex_hull", "support_margin"]
@@ -25,16 +25,15 @@ _F = NDArray[np.float64]
 _B = NDArray[np.bool_]
 
 
-@njit(**JIT)
-def hull_kernel(feet: _F, stance: _B, hx: _F, hy: _F) -> int:
+@njit(**LEAF_JIT)
+def hull_kernel(feet: _F, stance: _B, hx: _F, hy: _F, xs: _F, ys: _F) -> int:
     """Convex hull (monotone chain, counter-clockwise) of the stance feet's ``(x, y)``.
 
     Writes the corners to ``hx, hy`` (at least ``2 n`` long) and returns how
-    many there are (1 for a single point or all points equal).
+    many there are (1 for a single point or all points equal); ``xs, ys``
+    (at least ``n``) are scratch for the sorted feet.
     """
     n = feet.shape[0]
-    xs = np.empty(n)
-    ys = np.empty(n)
     m = 0
     for leg in range(n):
         if stance[leg]:
@@ -70,9 +69,18 @@ def hull_kernel(feet: _F, stance: _B, hx: _F, hy: _F) -> int:
 @njit(**JIT)
 def margin(feet: _F, stance: _B, cx: float, cy: float) -> float:
     """Signed distance of ``(cx, cy)`` to the hull of the stance feet, positive inside."""
-    hx = np.empty(2 * feet.shape[0])
-    hy = np.empty(2 * feet.shape[0])
-    h = hull_kernel(feet, stance, hx, hy)
+    return margin_into(feet, stance, cx, cy, np.empty((4, 2 * feet.shape[0])))
+
+
+@njit(**LEAF_JIT)
+def margin_into(feet: _F, stance: _B, cx: float, cy: float, scratch: _F) -> float:
+    """:func:`margin` with the caller's ``scratch`` ``(4, 2 n)``: no array made.
+
+    For the kernels that take the margin many times a tick (the body
+    motion's bisection): an array made is an allocation and a free.
+    """
+    hx, hy = scratch[0], scratch[1]
+    h = hull_kernel(feet, stance, hx, hy, scratch[2], scratch[3])
     if h == 0:
         return -math.inf
     inside = h >= 3
@@ -98,7 +106,7 @@ def margin_batch(feet: _F, stance: _B, com: _F, out: _F) -> None:
         out[k] = margin(feet[k], stance[k], com[k, 0], com[k, 1])
 
 
-@njit(**JIT)
+@njit(**LEAF_JIT)
 def landed_feet(pose: _F, feet: _F, stance: _B, target_body: _F, out: _F) -> None:
     """World feet once every swing has landed: swing targets are carried by the body."""
     r = rotation_rows(pose[3], pose[4], pose[5])
@@ -115,20 +123,22 @@ def landed_feet(pose: _F, feet: _F, stance: _B, target_body: _F, out: _F) -> Non
             out[leg, 2] = z
 
 
-@njit(**JIT)
+@njit(**LEAF_JIT)
 def due_margins(landed: _F, stance: _B, due: _B, active: _B, cx: float, cy: float,
-                out: _F) -> None:
+                out: _F, scratch: _F, others: _B) -> None:
     """For each due stance leg, the margin left if it lifts once the swings land.
 
     Only ``active`` legs (not disabled) ever support the body; other legs get inf.
+    ``scratch`` is :func:`margin_into`'s, ``others`` ``(n,)`` bool scratch.
     """
     n = landed.shape[0]
-    others = active.copy()
+    for leg in range(n):
+        others[leg] = active[leg]
     for leg in range(n):
         out[leg] = math.inf
         if due[leg] and stance[leg]:
             others[leg] = False
-            out[leg] = margin(landed, others, cx, cy)
+            out[leg] = margin_into(landed, others, cx, cy, scratch)
             others[leg] = True
 
 
@@ -253,9 +263,9 @@ def convex_hull(points: Any) -> np.ndarray:
     p = np.asarray(points, dtype=np.float64)
     if p.ndim != 2 or p.shape[1] not in (2, 3):
         raise ValueError(f"points must have shape (K, 2) or (K, 3), got shape {p.shape}")
-    hx = np.empty(2 * p.shape[0])
-    hy = np.empty(2 * p.shape[0])
-    h = hull_kernel(np.ascontiguousarray(p[:, :2]), np.ones(p.shape[0], dtype=np.bool_), hx, hy)
+    hx, hy = np.empty(2 * p.shape[0]), np.empty(2 * p.shape[0])
+    h = hull_kernel(np.ascontiguousarray(p[:, :2]), np.ones(p.shape[0], dtype=np.bool_), hx, hy,
+                    np.empty(p.shape[0]), np.empty(p.shape[0]))
     return np.stack([hx[:h], hy[:h]], axis=1)
 
 
