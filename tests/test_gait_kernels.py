@@ -1,7 +1,7 @@
 """The gait's glue kernels against their plain-Python references (tests/reference.py)."""
 
 import numpy as np
-from hypothesis import given
+from hypothesis import example, given
 from hypothesis import strategies as st
 from numba import njit
 
@@ -48,7 +48,8 @@ def test_stance_times_match_the_reference(k, command, only):
     fb = np.ascontiguousarray(feet_body(k))
     got = np.empty(ROBOT.n_legs)
     stance_times(WALK.body[k], WALK.feet[k], np.array(command), only, ROBOT._params,
-                 ROBOT._boundary_params, P.lift_height, STEP, TOL, P.foothold_margin, got)
+                 ROBOT._boundary_params, P.lift_height, STEP, TOL, P.foothold_margin, got,
+                 EXIT_SCRATCH[0])
     want = reference.stance_times(ROBOT, fb.tolist(), command, only, P.lift_height,
                                   P.foothold_margin)
     speed = np.hypot(-command[0] + command[2] * fb[:, 1], -command[1] - command[2] * fb[:, 0])
@@ -111,6 +112,9 @@ def test_best_duty_finds_none_when_nothing_is_fit():
                      np.ones(2, dtype=bool), np.array([0.1, 0.0, 0.0])) == -1
 
 
+# a stance so long that every swing rounds to a duty factor of 1: a tie the lower index wins
+@example(k=0, leg=0, command=(0.0, 0.0, 4.576281553406786e-34), lift=0.5, shift=0.0234375,
+         centred=False, first=1)
 @given(k=st.sampled_from(STATES), leg=st.integers(0, ROBOT.n_legs - 1), command=commands,
        lift=st.sampled_from([0.5, 1.0, 2.0]), shift=st.floats(-0.03, 0.03),
        centred=st.booleans(), first=st.integers(-1, 2 * P.chord_count - 1))

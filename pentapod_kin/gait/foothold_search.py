@@ -182,6 +182,25 @@ def best_duty(halves: NDArray[np.float64], touch: NDArray[np.float64],
 #: rounding: a bound may only ever skip a swing that cannot win.
 _BOUND_SLACK = 1e-9
 
+#: Seconds of swing, per second of stance, within which a duty factor
+#: ``s / (s + t)`` may round to the same float as at the exact budget (a few
+#: ulps of 1): a long stance rounds every swing under ``s * 2**-53`` to a duty
+#: of exactly 1, where the exact budget is 0 and a lower index could still tie.
+_TIE_WINDOW = 2.0**-48
+
+
+@njit(inline="always", **JIT)
+def _budget(stance: float, best_duty: float, servo_speed: float) -> float:
+    """Joint change (radians) above which a swing's duty factor is below ``best_duty``.
+
+    ``t <= s (1 - d) / d`` keeps ``s / (s + t) >= d``; the slacks keep every
+    swing whose computed duty factor could equal ``best_duty`` (a tie, which
+    the lower index wins) inside the budget.
+    """
+    seconds = (stance * (1.0 - best_duty) / best_duty * (1.0 + _BOUND_SLACK)
+               + stance * _TIE_WINDOW / best_duty)
+    return seconds * servo_speed
+
 
 @njit(inline="always", **JIT)
 def _too_slow(low: float, stance: float, best_duty: float, servo_speed: float,
@@ -308,8 +327,7 @@ def best_flat_foothold(p: NDArray[np.float64], leg: int, start: NDArray[np.float
                                  s, best_duty, servo_speed, min_time)
         if skip:
             continue
-        budget = (math.inf if best < 0 else
-                  s * (1.0 - best_duty) / best_duty * servo_speed * (1.0 + _BOUND_SLACK))
+        budget = math.inf if best < 0 else _budget(s, best_duty, servo_speed)
         total = path_angle(p, leg, start, touch[i], lift, samples, rise, budget, origin, last)
         if not 0.0 <= total < math.inf:
             continue
