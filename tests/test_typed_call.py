@@ -106,3 +106,16 @@ def test_every_planner_call_site_keeps_its_types(checked_calls, case):
         _walk(Planner(ROBOT, DT, terrain=blocks), 400)
     else:
         _walk(Planner(ROBOT, DT, params=GaitParams(max_acceleration=1.0)), 400)
+
+
+def test_a_servo_frames_kernel_keeps_its_types_for_writeable_and_read_only_angles(checked_calls):
+    from pentapod_kin.servo import ServoFrame, ServoMap
+
+    frame = ServoFrame(ServoMap(ROBOT))
+    planner = Planner(ROBOT, DT)
+    for i in range(200):
+        angles = planner.step(_joystick(i)).angles
+        if i % 2:
+            angles.flags.writeable = False
+        frame.update(angles)
+        frame.update(np.asfortranarray(angles))  # copied to C order by update's checks

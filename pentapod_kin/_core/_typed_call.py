@@ -12,10 +12,11 @@ which converts each argument to its type without asking what it is.
 
 That is only safe while the types stay: an array of another dtype or
 dimension would be misread. So a :class:`TypedCall` belongs to one call site
-of one planner (made in its ``__init__``), never to a module, and
+of one planner or servo frame (made in its ``__init__``), never to a module, and
 ``tests/test_typed_call.py`` runs planners through every path they take
-(posed, sensing contacts and tilt, crawling, on terrain) checking that each
-call's types are those it was bound to.
+(posed, sensing contacts and tilt, crawling, on terrain) and a servo frame
+through writeable and read-only angles, checking that each call's types are
+those it was bound to.
 """
 
 from __future__ import annotations

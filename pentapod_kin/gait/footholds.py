@@ -21,7 +21,7 @@ from numba import njit
 from numpy.typing import NDArray
 
 from .._core._boundary import room_along, solve_foot
-from .._core._config import JIT
+from .._core._config import JIT, LEAF_JIT
 from .._core._exit import MAX_EVENTS
 from .._core._frames import rotation_rows, to_body
 from .._core._typed_call import TypedCall
@@ -68,21 +68,22 @@ def liftable(p: NDArray[np.float64], leg: int, points: NDArray[np.float64], lift
     return out
 
 
-@njit(**JIT)
+@njit(**LEAF_JIT)
 def stance_times(pose: NDArray[np.float64], feet: NDArray[np.float64],
                  command: NDArray[np.float64], only: int, p: NDArray[np.float64],
                  q: NDArray[np.float64], lift: float, step: float, tol: float,
-                 foothold_margin: float, out: NDArray[np.float64]) -> None:
+                 foothold_margin: float, out: NDArray[np.float64],
+                 events: NDArray[np.float64]) -> None:
     """Seconds each stance foot (world ``feet``, body at ``pose``) can stay under ``command``.
 
     inf if the foot does not move. The boundary distance along the foot's
     motion (body frame) at ground height and at ``lift`` above, the nearer
     less ``foothold_margin`` (at least 0), over its speed. With
     ``only >= 0`` the other legs do not move (inf). ``q`` is the robot's
-    boundary table (``Robot._boundary_params``).
+    boundary table (``Robot._boundary_params``), ``events`` the exits' scratch
+    (:data:`~pentapod_kin._core._exit.MAX_EVENTS` floats).
     """
     vx, vy, wz = command[0], command[1], command[2]
-    events = np.empty(MAX_EVENTS)
     r = rotation_rows(pose[3], pose[4], pose[5])
     for leg in range(feet.shape[0]):
         x, y, z = to_body(r, pose, feet[leg, 0], feet[leg, 1], feet[leg, 2])
@@ -175,7 +176,8 @@ class Footholds:
         p = self.params
         self._stance_times.call(walk.pose, walk.feet, command, -1 if leg is None else leg,
                                 walk.leg_params, self.robot._boundary_params, p.lift_height,
-                                p.lookahead_step, p.lookahead_tolerance, p.foothold_margin, out)
+                                p.lookahead_step, p.lookahead_tolerance, p.foothold_margin, out,
+                                self._scratch[0])
         return out
 
     def swing_time(self, walk: Walk, leg: int, target: np.ndarray, lift: float) -> float:

@@ -86,7 +86,7 @@ def swing_point(u0: float, u1: float, x: float, y: float, z: float, tx: float, t
     return x + (tx - x) * f, y + (ty - y) * f, z1
 
 
-@njit(**JIT)
+@njit(**LEAF_JIT)
 def swing_advance(p: _F, leg: int, u0: float, high: float, x: float, y: float, z: float,
                   tx: float, ty: float, tz: float, z0: float, lift: float, direct: bool,
                   prev: _F, max_step: float, max_drop: float, rise: float, bisections: int,
@@ -119,7 +119,7 @@ def swing_advance(p: _F, leg: int, u0: float, high: float, x: float, y: float, z
     return low, bx, by, bz
 
 
-@njit(**JIT)
+@njit(**LEAF_JIT)
 def swing_kernel(p: _F, pose: _F, feet: _F, swing_body: _F, contact: _B, phase: _F,
                  target_body: _F, start_z: _F, lift: _F, du_max: float, prev: _F,
                  max_step: float, max_drop: float, active: _B, rise: float, bisections: int,
@@ -337,7 +337,7 @@ def swing_tick(p: _F, pose: _F, feet: _F, swing_body: _F, contact: _B, phase: _F
     return margin(feet, contact, cx, cy)
 
 
-@njit(**JIT)
+@njit(**LEAF_JIT)
 def hold_on_level_ground(pose: _F, contact: _B, active: _B, phase: _F, rise: float,
                          target_body: _F, target_world: _F) -> None:
     """:func:`hold_in_world` on flat ground at ``z = 0``, in one compiled pass."""

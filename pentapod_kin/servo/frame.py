@@ -17,6 +17,7 @@ from typing import Any
 import numpy as np
 
 from .._arrays import as_leg_batch
+from .._core._typed_call import TypedCall
 from .._scalars import non_negative, positive
 from ._checks import readonly
 from ._kernels import frame_kernel
@@ -86,6 +87,10 @@ class ServoFrame:
         self._ints = np.zeros((2, n), dtype=np.intp)
         self._shape = (servo_map.robot.n_legs, 3)
         self._n_events = 0
+        # the kernel of every update, bound to its types: one for read-only angles, one
+        # for writeable (all that varies once update's checks pass; unaligned angles, rare,
+        # go through the dispatcher)
+        self._frame_kernels = (TypedCall(frame_kernel), TypedCall(frame_kernel))
         self.pulses_us = _view(self._floats[0])
         self.fall_us = _view(self._floats[1])
         self.event_of_channel = _view(self._ints[1])
@@ -119,8 +124,10 @@ class ServoFrame:
             a = np.ascontiguousarray(a, dtype=np.float64)
         self._n_events = 0
         lo, hi = self._valid
-        n_events = frame_kernel(a[None], self._servos, self.servo_map.channels, self.tick_us,
-                                self.min_gap_us, lo, hi, self._floats, self._ints)
+        flags = a.flags
+        kernel = self._frame_kernels[flags.writeable].call if flags.aligned else frame_kernel
+        n_events = kernel(a[None], self._servos, self.servo_map.channels, self.tick_us,
+                          self.min_gap_us, lo, hi, self._floats, self._ints)
         if n_events < 0:
             self.servo_map.channel_pulses_us(a)  # raises, naming the first angle outside
         if n_events == 0:
