@@ -16,7 +16,11 @@ Run from the repository root (``BEFORE`` is another checkout, e.g. made by
 ``git worktree add --detach /tmp/before <commit>``; the copy compiles its
 kernels on the first run, a minute or two)::
 
-    python bench/tick_ab.py /tmp/before [--rounds 20]
+    python bench/tick_ab.py /tmp/before [--rounds 20] [--servo-frame]
+
+``--servo-frame`` times the whole tick on the kernel path (``Planner.step``
+and ``ServoFrame.update`` of its angles, as ``bench_control_cycle.py``'s
+"kernel path" line).
 """
 
 from __future__ import annotations
@@ -59,15 +63,26 @@ def load_other(checkout: str, into: str) -> Any:
     return importlib.import_module("pentapod_kin_before")
 
 
-def tick_seconds(package: Any, kind: str, warm: int = 200, ticks: int = 400) -> float:
-    """Mean seconds of ``Planner.step`` over ``ticks`` ticks after ``warm`` ticks into the gait."""
-    planner = package.gait.Planner(package.Robot(), 0.01)
+def tick_seconds(package: Any, kind: str, warm: int = 200, ticks: int = 400,
+                 servo_frame: bool = False) -> float:
+    """Mean seconds of ``Planner.step`` over ``ticks`` ticks after ``warm`` ticks into the gait.
+
+    With ``servo_frame``, of the whole tick on the kernel path: ``Planner.step``
+    and ``ServoFrame.update`` of its angles.
+    """
+    robot = package.Robot()
+    planner = package.gait.Planner(robot, 0.01)
+    frame = package.servo.ServoFrame(package.servo.ServoMap(robot)) if servo_frame else None
     commands = [np.array(command_at(kind, i)) for i in range(warm + ticks)]
     for i in range(warm):
         planner.step(commands[i])
     start = time.perf_counter()
-    for i in range(warm, warm + ticks):
-        planner.step(commands[i])
+    if frame is None:
+        for i in range(warm, warm + ticks):
+            planner.step(commands[i])
+    else:
+        for i in range(warm, warm + ticks):
+            frame.update(planner.step(commands[i]).angles)
     return (time.perf_counter() - start) / ticks
 
 
@@ -85,7 +100,10 @@ def main(argv: list[str] | None = None) -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("before", help="the other checkout (its root directory)")
     parser.add_argument("--rounds", type=int, default=20)
+    parser.add_argument("--servo-frame", action="store_true",
+                        help="time the whole tick: planner.step and ServoFrame.update")
     args = parser.parse_args(argv)
+    part = "planner.step + ServoFrame.update" if args.servo_frame else "planner.step"
     if not 1 <= args.rounds <= 1000:
         parser.error(f"--rounds must be 1 to 1000, got {args.rounds}")
     with tempfile.TemporaryDirectory() as into:
@@ -96,14 +114,16 @@ def main(argv: list[str] | None = None) -> None:
         for kind in KINDS:
             b, a, ik = [], [], []
             for _ in range(args.rounds):
-                b.append(tick_seconds(before, kind))
-                a.append(tick_seconds(pk, kind))
+                b.append(tick_seconds(before, kind, servo_frame=args.servo_frame))
+                a.append(tick_seconds(pk, kind, servo_frame=args.servo_frame))
                 ik.append(ik_seconds())
             b_, a_, ik_ = np.array(b), np.array(a), np.array(ik)
-            print(f"{kind}: planner.step before {b_.min() * 1e6:.1f} us "
+            print(f"{kind}: {part} before {b_.min() * 1e6:.1f} us "
                   f"({b_.min() / ik_.min():.2f}x the IK), after {a_.min() * 1e6:.1f} us "
                   f"({a_.min() / ik_.min():.2f}x); after/before, median of {args.rounds} rounds: "
-                  f"{np.median(a_ / b_):.3f}; IK {ik_.min() * 1e6:.2f} us")
+                  f"{np.median(a_ / b_):.3f}; IK {ik_.min() * 1e6:.2f} us; x the IK of the "
+                  f"same round, median: before {np.median(b_ / ik_):.2f}x, after "
+                  f"{np.median(a_ / ik_):.2f}x")
 
 
 if __name__ == "__main__":

@@ -40,6 +40,7 @@ from .crawl import Crawl
 from .footholds import Footholds
 from .ground import Ground
 from .inputs import as_command, as_pose
+from .level_tick import level_tick
 from .params import GaitParams, ResolvedGaitParams
 from .posing import Posing
 from .stability import margin
@@ -53,7 +54,7 @@ from .swing import (
     swing_tick,
 )
 from .tilt import as_tilt, ease_heights, place_by_tilt
-from .walk import Walk
+from .walk import BODY_ORIGIN, Walk
 
 __all__ = ["Planner"]
 
@@ -170,6 +171,7 @@ command_timeout, touchdown_speed : optional
                        and self._disabled else 0.0)
         # every tick's two kernels, called without the dispatcher's typing
         self._body_kernel, self._swing_tick = TypedCall(body_kernel), TypedCall(swing_tick)
+        self._level_tick = TypedCall(level_tick)
         self.t = 0.0
         active = np.ones(robot.n_legs, dtype=np.bool_)
         active[list(self._disabled)] = False
@@ -429,14 +431,22 @@ command_timeout, touchdown_speed : optional
         # the body settles over the feet
         if self._settling or sensed is not None:
             self._settle_body()
+        body = (posing.leg_params, w.pose, twist, w.settle, posing.offset, posing.step,
+                self._dt, w.feet, w.contact, w.angles, self._max_step, p.min_margin,
+                p.min_margin + p.lift_margin_buffer, p.lift_height, w.target_body, w.swing_body,
+                self._stepping.due, w.phase, rise, w.target_world, w.active, w.com_body,
+                self._brake, p.bisections, self._next_pose, self._next_angles, w.velocity)
+        if (sensed is None and tilt is None and posing.target is None and self._ground.flat
+                and w.com_body is BODY_ORIGIN):
+            # nothing between the two kernels to do: both in one call, the same to the bit
+            w.scale, w.margin = self._level_tick.call(*body, w.leg_params, w.start_z,
+                                                      w.swing_lift, self._du_max)
+            w.pose, self._next_pose = self._next_pose, w.pose
+            w.angles, self._next_angles = self._next_angles, w.angles
+            self.t += self._dt
+            return
         # low swing feet are held over the ground: no scuff at lift-off or touchdown
-        w.scale = self._body_kernel.call(
-            posing.leg_params, w.pose, twist, w.settle, posing.offset, posing.step, self._dt,
-            w.feet, w.contact, w.angles, self._max_step, p.min_margin,
-            p.min_margin + p.lift_margin_buffer, p.lift_height, w.target_body, w.swing_body,
-            self._stepping.due, w.phase, rise, w.target_world, w.active, w.com_body,
-            self._brake, p.bisections, self._next_pose, self._next_angles, w.velocity,
-        )
+        w.scale = self._body_kernel.call(*body)
         w.pose, self._next_pose = self._next_pose, w.pose
         if posing.achieve():
             # the posed legs reach elsewhere: neutral points and young swings follow

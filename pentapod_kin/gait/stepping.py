@@ -156,7 +156,8 @@ class FreeGait(Stepping):
             return
         sequence = self.sequence
         time_left = self.footholds.time_to_boundary
-        if walk.all_down() and not any(walk.velocity.tolist()):
+        # still first: walking, that settles it without the all-down check
+        if not any(walk.velocity.tolist()) and walk.all_down():
             # starting from a stand: the sequence starts at the most urgent leg
             first = int(np.argmin(np.where(walk.active, time_left(walk, command), np.inf)))
             self.turn = int(np.flatnonzero(sequence == first)[0])
