@@ -16,11 +16,12 @@ jumps by 2 pi (``atan2`` of the leg frame's ``-y`` axis); each meets the ray
 once at most.
 
 Between two consecutive such points the ``ok`` of :func:`._leg.solve_leg` is
-constant, so one solve at each gap's midpoint tells whether the foot is still
-inside; the first gap that is not ends the search, and the point before it is
-the exit (a first gap that is not holds the foot itself: it is outside, or
-on the boundary, and the distance is 0). Crossings that cannot be limits are
-left out: the femur-limit circles' arcs where the solve folds the knee the
+constant, so one test at each gap's midpoint tells whether the foot is still
+inside (:func:`._inside.leg_inside`: that ``ok`` to the bit, the joint limits
+read off signs rather than three ``atan2``); the first gap that is not ends
+the search, and the point before it is the exit (a first gap that is not
+holds the foot itself: it is outside, or on the boundary, and the distance is
+0). Crossings that cannot be limits are left out: the femur-limit circles' arcs where the solve folds the knee the
 other way, ``E_x = 0`` below the femur joint. The answer is then checked
 with the solve itself, ``tol`` inside the exit; where rounding has moved the
 boundary a little (the acos clamp of :data:`._config.ACOS_CLAMP`), a
@@ -37,7 +38,8 @@ import numpy as np
 from numba import njit, types
 
 from ._config import JIT, LEAF_JIT, POSE_JIT
-from ._leg import ik_constants, solve_leg
+from ._inside import leg_inside
+from ._leg import ik_constants
 from ._params import (
     BOUNDARY_COXA,
     BOUNDARY_KNEE_REACH,
@@ -165,25 +167,25 @@ def _next_event(events, t):
 
 
 @njit(**LEAF_JIT)
-def _inside(px, py, pz, ux, uy, t, p, leg):
+def _inside(px, py, pz, ux, uy, t, p, q, leg):
     """Whether the foot ``t`` along the ray is in the workspace (not inlined: one copy)."""
-    return solve_leg(px + t * ux, py + t * uy, pz, ik_constants(p, leg))[3]
+    return leg_inside(px + t * ux, py + t * uy, pz, ik_constants(p, leg), q, leg)
 
 
 @njit(**LEAF_JIT)
-def _inside_both(px, py, pz, ux, uy, t1, t2, p, leg):
+def _inside_both(px, py, pz, ux, uy, t1, t2, p, q, leg):
     """:func:`_inside` at ``t1`` and at ``t2``: two solves that do not wait on each other."""
     k = ik_constants(p, leg)
-    return (solve_leg(px + t1 * ux, py + t1 * uy, pz, k)[3],
-            solve_leg(px + t2 * ux, py + t2 * uy, pz, k)[3])
+    return (leg_inside(px + t1 * ux, py + t1 * uy, pz, k, q, leg),
+            leg_inside(px + t2 * ux, py + t2 * uy, pz, k, q, leg))
 
 
 @njit(**LEAF_JIT)
-def _bisect(px, py, pz, ux, uy, inside, outside, p, leg, tol):
+def _bisect(px, py, pz, ux, uy, inside, outside, p, q, leg, tol):
     """Return the last inside point, within ``tol``, between an inside and an outside one."""
     while outside - inside > tol:
         half = 0.5 * (inside + outside)
-        if _inside(px, py, pz, ux, uy, half, p, leg):
+        if _inside(px, py, pz, ux, uy, half, p, q, leg):
             inside = half
         else:
             outside = half
@@ -191,7 +193,7 @@ def _bisect(px, py, pz, ux, uy, inside, outside, p, leg, tol):
 
 
 @njit(**LEAF_JIT)
-def _exit_beyond(px, py, pz, ux, uy, p, leg, tol, events, t, last_in):
+def _exit_beyond(px, py, pz, ux, uy, p, q, leg, tol, events, t, last_in):
     """Go on with the search of :func:`exit_distance` from the crossing ``t``.
 
     The gap before ``t`` is inside, ``last_in`` its midpoint. One gap at a
@@ -204,14 +206,14 @@ def _exit_beyond(px, py, pz, ux, uy, p, leg, tol, events, t, last_in):
             return t
         mid = 0.5 * (t + after)
         inside = max(t - tol, last_in)
-        gap_in, answer_in = _inside_both(px, py, pz, ux, uy, mid, inside, p, leg)
+        gap_in, answer_in = _inside_both(px, py, pz, ux, uy, mid, inside, p, q, leg)
         if not gap_in:
             break
         last_in, t = mid, after
     if answer_in:
         return inside
     # rounding put the boundary before t - tol: bisect for it
-    return _bisect(px, py, pz, ux, uy, last_in, inside, p, leg, tol)
+    return _bisect(px, py, pz, ux, uy, last_in, inside, p, q, leg, tol)
 
 
 @njit(**LEAF_JIT)
@@ -233,7 +235,7 @@ def exit_distance(px, py, pz, dx, dy, p, q, leg, tol, events):
     fit, ux, uy = _ray_events(px, py, pz, dx, dy, p, q, leg, events)
     if not fit:
         return math.nan
-    return _exit_along(px, py, pz, ux, uy, p, leg, tol, events)
+    return _exit_along(px, py, pz, ux, uy, p, q, leg, tol, events)
 
 
 @njit(**LEAF_JIT)
@@ -253,8 +255,8 @@ def exit_distances_both_ways(px, py, pz, dx, dy, p, q, leg, tol, events, reverse
         return math.nan, math.nan
     for i in range(MAX_EVENTS):
         reverse[i] = -events[i]
-    return (_exit_along(px, py, pz, ux, uy, p, leg, tol, events),
-            _exit_along(px, py, pz, -ux, -uy, p, leg, tol, reverse))
+    return (_exit_along(px, py, pz, ux, uy, p, q, leg, tol, events),
+            _exit_along(px, py, pz, -ux, -uy, p, q, leg, tol, reverse))
 
 
 @njit(inline="always", **JIT)
@@ -279,31 +281,31 @@ def _ray_events(px, py, pz, dx, dy, p, q, leg, events):
 
 
 @njit(inline="always", **JIT)
-def _exit_along(px, py, pz, ux, uy, p, leg, tol, events):
+def _exit_along(px, py, pz, ux, uy, p, q, leg, tol, events):
     """Search the unit ray ``(ux, uy)`` as :func:`exit_distance` does, its ``events`` filled."""
     first = _next_event(events, 0.0)
     # the gap before the first crossing holds the foot itself, unless the
     # crossing is so near that rounding could have put it on the wrong side
-    if first < _NEAR and not _inside(px, py, pz, ux, uy, 0.0, p, leg):
+    if first < _NEAR and not _inside(px, py, pz, ux, uy, 0.0, p, q, leg):
         return 0.0
     if first == math.inf:  # past every boundary: cannot be inside, but stop
         return 0.0
     second = _next_event(events, first)
     mid, after = 0.5 * first, 0.5 * (first + second)
     inside = max(first - tol, mid)
-    answer_in, next_in = _inside_both(px, py, pz, ux, uy, inside, after, p, leg)
+    answer_in, next_in = _inside_both(px, py, pz, ux, uy, inside, after, p, q, leg)
     # the answer is in the first gap, whose ok is the foot's: only where it is
     # outside is the gap's midpoint solved, to tell a foot outside (0) from a
     # boundary that rounding put before the answer (a bisection)
-    if not (answer_in or _inside(px, py, pz, ux, uy, mid, p, leg)):
+    if not (answer_in or _inside(px, py, pz, ux, uy, mid, p, q, leg)):
         return 0.0
     if second == math.inf:
         return first
     if next_in:
-        return _exit_beyond(px, py, pz, ux, uy, p, leg, tol, events, second, after)
+        return _exit_beyond(px, py, pz, ux, uy, p, q, leg, tol, events, second, after)
     if answer_in:
         return inside
-    return _bisect(px, py, pz, ux, uy, mid, inside, p, leg, tol)
+    return _bisect(px, py, pz, ux, uy, mid, inside, p, q, leg, tol)
 
 
 @njit(**JIT)

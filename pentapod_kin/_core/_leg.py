@@ -99,13 +99,28 @@ def solve_leg_reach(px, py, pz, k, atan2_k):
     iterations in flight). ``atan2_k`` is :data:`._vmath.ATAN2_CONSTANTS`, or
     :func:`._vmath.opaque` of them in a loop.
     """
+    x, y, sin_both, cos_alpha, re, im, guess, reach = leg_geometry(px, py, pz, k)
+    theta = atan2_with(x, y, atan2_k)  # eq. 1
+    return theta, sin_both, cos_alpha, re, im, guess, reach
+
+
+@njit(inline="always", **JIT)
+def leg_geometry(px, py, pz, k):
+    """Everything of :func:`solve_leg` before its three ``atan2``.
+
+    Returns the foot ``x, y`` in the leg frame (``theta = atan2(x, y)``), the
+    sine (times 2BC) and cosine of ``alpha``, the real and imaginary parts of
+    the complex product whose argument is ``c + e``, the quadrant guess that
+    unwraps it, and whether the foot is in reach. Also the start of
+    :func:`._inside.leg_inside`, which decides the joint limits without the
+    ``atan2``: the same floats in both.
+    """
     hx, hy, hz, cg, sg, a, bc_sum, bc_diff, bmc2, bpc2, lim_cos_alpha, lim_cos_c2 = k[:12]
     dx = float(px) - hx
     dy = float(py) - hy
     # body frame -> leg frame (eq. 13 with -gamma)
     x = cg * dx + sg * dy
     y = cg * dy - sg * dx
-    theta = atan2_with(x, y, atan2_k)  # eq. 1
     ex = math.sqrt(x * x + y * y) - a  # eqs. 2, 5-7, signed
     ey = hz - float(pz)
     d2 = ex * ex + ey * ey
@@ -122,7 +137,7 @@ def solve_leg_reach(px, py, pz, k, atan2_k):
     guess = (_PI_4 if cos_c >= 0.0 else _3PI_4) + math.copysign(
         _PI_4 if ey >= 0.0 else _3PI_4, ex
     )
-    return theta, sin_both, cos_alpha, re, im, guess, reach
+    return x, y, sin_both, cos_alpha, re, im, guess, reach
 
 
 @njit(inline="always", **JIT)

@@ -51,7 +51,15 @@ BOUNDARY_REACH = 0  # 0, 1
 BOUNDARY_KNEE_REACH = 2  # 2, 3
 BOUNDARY_KNEES = 4  # 4..7
 BOUNDARY_COXA = 8  # 8..11
-N_BOUNDARY = 12
+#: The constants of :func:`._inside.leg_inside`, which decides the joint limits
+#: without ``atan2``: ``(sin, cos)`` of alpha lo and of alpha hi; the limits of
+#: ``c + e = 3 pi / 2 - phi`` (phi hi's, then phi lo's) with their ``(sin, cos)``;
+#: 1.0 where the test applies to the leg (every limit finite, theta's and
+#: alpha's within [-pi, pi]), else 0.0.
+BOUNDARY_ALPHA = 12  # 12..15
+BOUNDARY_SUM = 16  # 16..21: limit, sin, cos; twice
+BOUNDARY_QUICK = 22
+N_BOUNDARY = 23
 
 
 def pack_boundary_params(femur: float, tibia: float, joint_limits: np.ndarray) -> np.ndarray:
@@ -68,4 +76,12 @@ def pack_boundary_params(femur: float, tibia: float, joint_limits: np.ndarray) -
         q[:, BOUNDARY_KNEES + 2 * i + 1] = -b * np.sin(limits[:, 2 + i])
         q[:, BOUNDARY_COXA + 2 * i] = np.sin(limits[:, i])
         q[:, BOUNDARY_COXA + 2 * i + 1] = np.cos(limits[:, i])
+        q[:, BOUNDARY_ALPHA + 2 * i] = np.sin(limits[:, 4 + i])
+        q[:, BOUNDARY_ALPHA + 2 * i + 1] = np.cos(limits[:, 4 + i])
+        c_plus_e = 1.5 * np.pi - limits[:, 3 - i]  # phi hi gives the lower limit
+        q[:, BOUNDARY_SUM + 3 * i] = c_plus_e
+        q[:, BOUNDARY_SUM + 3 * i + 1] = np.sin(c_plus_e)
+        q[:, BOUNDARY_SUM + 3 * i + 2] = np.cos(c_plus_e)
+    circle = np.abs(limits[:, [0, 1, 4, 5]]) <= np.pi
+    q[:, BOUNDARY_QUICK] = np.all(np.isfinite(limits), axis=1) & np.all(circle, axis=1)
     return q
