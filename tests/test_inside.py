@@ -52,7 +52,7 @@ def _feet_near_limits(robot, rng, n):
     feet = pk.forward(robot, full)[np.arange(n), legs]
     box = robot.neutral_feet[legs] + rng.uniform(-0.2, 0.2, (n, 3))
     feet = np.where(np.isfinite(feet) & (rng.uniform(size=(n, 1)) < 0.8), feet, box)
-    return np.ascontiguousarray(feet), legs
+    return np.array(feet, order="C"), legs
 
 
 def _robot(limits):
@@ -93,7 +93,7 @@ def test_limits_beyond_pi_are_always_solved():
 
 def test_far_from_every_limit_the_signs_decide():
     robot = pk.Robot()
-    feet = np.ascontiguousarray(robot.neutral_feet)
+    feet = np.array(robot.neutral_feet)  # writeable, as every input here: one compilation
     quick, solved, by_sign = _both(feet, np.arange(robot.n_legs), robot._params,
                                    robot._boundary_params)
     assert quick.all() and solved.all() and by_sign.all()

@@ -21,8 +21,9 @@ inside (:func:`._inside.leg_inside`: that ``ok`` to the bit, the joint limits
 read off signs rather than three ``atan2``); the first gap that is not ends
 the search, and the point before it is the exit (a first gap that is not
 holds the foot itself: it is outside, or on the boundary, and the distance is
-0). Crossings that cannot be limits are left out: the femur-limit circles' arcs where the solve folds the knee the
-other way, ``E_x = 0`` below the femur joint. The answer is then checked
+0). Crossings that cannot be limits are left out: the femur-limit circles'
+arcs where the solve folds the knee the other way, ``E_x = 0`` below the
+femur joint. The answer is then checked
 with the solve itself, ``tol`` inside the exit; where rounding has moved the
 boundary a little (the acos clamp of :data:`._config.ACOS_CLAMP`), a
 bisection between the last inside point and that one finds it.
