@@ -58,7 +58,8 @@ def test_no_file_refers_outside_the_repository():
 
 @pytest.mark.parametrize("text", [
     "see ../" + "sha" + "red/seed/report.txt", "repaired as in DESIGN" + ".md",
-    "run /work" + "/venv/bin/pytest", "the " + "issue's margin",
+    # filled in at run time, so that this file names no such path or text itself
+    "run /{}/venv/bin/pytest".format("work"), "the {}'s margin".format("issue"),
     "python " + "sha" + "red/tools/x.py",
 ])
 def test_the_scan_catches_each_kind(text):
