@@ -23,10 +23,10 @@ the search, and the point before it is the exit (a first gap that is not
 holds the foot itself: it is outside, or on the boundary, and the distance is
 0). Crossings that cannot be limits are left out: the femur-limit circles'
 arcs where the solve folds the knee the other way, ``E_x = 0`` below the
-femur joint. The answer is then checked
-with the solve itself, ``tol`` inside the exit; where rounding has moved the
-boundary a little (the acos clamp of :data:`._config.ACOS_CLAMP`), a
-bisection between the last inside point and that one finds it.
+femur joint. The answer is then checked with the same test, ``tol`` inside
+the exit; where rounding has moved the boundary a little (the acos clamp of
+:data:`._config.ACOS_CLAMP`), a bisection between the last inside point and
+that one finds it.
 
 Only the robot's own parameter array (``Robot._params``) is taken: a posed
 one (the gait's, :func:`._boundary.solve_foot`) turns the ray into a line that
@@ -175,7 +175,7 @@ def _inside(px, py, pz, ux, uy, t, p, q, leg):
 
 @njit(**LEAF_JIT)
 def _inside_both(px, py, pz, ux, uy, t1, t2, p, q, leg):
-    """:func:`_inside` at ``t1`` and at ``t2``: two solves that do not wait on each other."""
+    """:func:`_inside` at ``t1`` and at ``t2``: two tests that do not wait on each other."""
     k = ik_constants(p, leg)
     return (leg_inside(px + t1 * ux, py + t1 * uy, pz, k, q, leg),
             leg_inside(px + t2 * ux, py + t2 * uy, pz, k, q, leg))
