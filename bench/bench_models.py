@@ -17,14 +17,14 @@ Both sides compute every foot of the default robot from joint angles:
   Pinocchio (it has no batch call); and the NumPy baseline of
   :mod:`pentapod_kin.baselines` beside them.
 
-Each figure is the best of ``--repeat`` rounds. The CPU model comes from ``lscpu``, and the
+Each figure is the best of ``--repeat`` rounds. The CPU is named by
+:func:`pentapod_kin.benchmark.machine` (model name, family and model numbers), and the
 load average is printed with it: the batch figure needs idle cores.
 """
 
 import argparse
 import os
 import platform
-import subprocess
 import timeit
 
 import numpy as np
@@ -33,15 +33,7 @@ import pinocchio as pin
 import pentapod_kin as pk
 from pentapod_kin import models
 from pentapod_kin.baselines import NumpyKinematics
-
-
-def _cpu() -> str:
-    try:
-        text = subprocess.run(["lscpu"], capture_output=True, text=True, check=True).stdout
-    except (OSError, subprocess.CalledProcessError):
-        return platform.processor() or "unknown CPU"
-    fields = dict(line.split(":", 1) for line in text.splitlines() if ":" in line)
-    return f"{fields.get('Model name', '?').strip()}, {fields.get('CPU(s)', '?').strip()} CPUs"
+from pentapod_kin.benchmark import machine
 
 
 def _best_ns(stmt, number: int, repeat: int) -> float:
@@ -91,7 +83,7 @@ def main() -> None:
     np_batch = _best_ns(lambda: numpy_baseline.forward(angles), 1, args.repeat) / args.poses
     pin_batch = _best_ns(pin_loop, 1, min(args.repeat, 3)) / args.poses
 
-    print(f"CPU: {_cpu()}; Python {platform.python_version()}, NumPy {np.__version__}, "
+    print(f"CPU: {machine()}; Python {platform.python_version()}, NumPy {np.__version__}, "
           f"Pinocchio {pin.__version__}; default robot (5 legs, 15 joints), best of "
           f"{args.repeat} rounds; load average {os.getloadavg()[0]:.1f}")
     print("one pose (ns per call):")

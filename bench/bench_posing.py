@@ -11,7 +11,8 @@ angles put down from them):
   :func:`pentapod_kin.inverse`, what a user would write without the kernel.
 
 Each timing is the best of several repeats (``time.perf_counter``); the table
-gives ns per pose and the ratios, then the CPU model (``lscpu``) and the
+gives ns per pose and the ratios, then the CPU (model name, family and model numbers, vector
+extension: :func:`pentapod_kin.benchmark.machine`) and the
 load average (other work on the machine slows every column). Run from the
 repository root::
 
@@ -21,14 +22,13 @@ repository root::
 from __future__ import annotations
 
 import os
-import subprocess
 import time
 from collections.abc import Callable
 
 import numpy as np
 
 import pentapod_kin as pk
-from pentapod_kin.benchmark import benchmark_angles
+from pentapod_kin.benchmark import benchmark_angles, machine
 from pentapod_kin.frames import world_to_body
 
 SIZES = (1, 100, 10_000, 200_000)
@@ -50,17 +50,6 @@ def best_ns_per_pose(fn: Callable[[], object], poses: int) -> float:
             fn()
         best = min(best, (time.perf_counter() - start) / calls)
     return best * 1e9 / poses
-
-
-def cpu_model() -> str:
-    """The CPU model line of ``lscpu`` (or why it is missing)."""
-    try:
-        out = subprocess.run(["lscpu"], capture_output=True, text=True, check=True).stdout
-    except (OSError, subprocess.CalledProcessError) as exc:
-        return f"unknown ({exc})"
-    lines = [line.split(":", 1)[1].strip() for line in out.splitlines()
-             if line.startswith(("Model name", "CPU(s)"))]
-    return ", ".join(lines) + " CPUs"
 
 
 def main() -> None:
@@ -85,7 +74,7 @@ def main() -> None:
         numpy = best_ns_per_pose(lambda p=p, w=w: pk.inverse(robot, world_to_body(p, w)), size)
         print(f"{size:>8} {posed:>14.1f} {plain:>10.1f} {numpy:>14.1f} {posed / plain:>14.2f} "
               f"{numpy / posed:>18.2f}")
-    print(f"CPU: {cpu_model()}; load average {os.getloadavg()[0]:.1f} (1 min)")
+    print(f"CPU: {machine()}; load average {os.getloadavg()[0]:.1f} (1 min)")
 
 
 if __name__ == "__main__":

@@ -12,7 +12,13 @@ import pytest
 
 import pentapod_kin as pk
 from pentapod_kin.baselines import NumpyKinematics, PythonKinematics
-from pentapod_kin.benchmark import benchmark_angles
+from pentapod_kin.benchmark import benchmark_angles, machine
+
+
+def pytest_benchmark_update_machine_info(config, machine_info):
+    """Name the CPU in the JSON by family and model too (pytest-benchmark gives the model name)."""
+    machine_info["pentapod_kin"] = str(machine())
+
 
 #: Batch sizes (poses) of the batch benchmarks.
 BATCH_SIZES = (1, 100, 10_000, 200_000)

@@ -118,9 +118,10 @@ def main(argv=None):
     args = parser.parse_args(argv)
     with open(args.json_file) as fh:
         data = json.load(fh)
-    machine = data.get("machine_info", {})
-    print(f"machine: {machine.get('cpu', {}).get('brand_raw', platform.processor())}, "
-          f"{os.cpu_count()} logical CPUs, Python {platform.python_version()}; "
+    info = data.get("machine_info", {})
+    # bench/conftest.py adds the family and model numbers; older files name the model only
+    cpu = info.get("pentapod_kin", info.get("cpu", {}).get("brand_raw", "unknown CPU"))
+    print(f"machine: {cpu}, Python {info.get('python_version', platform.python_version())}; "
           f"run {data.get('datetime', '?')}")
     print(_table(data["benchmarks"]))
     print("\nbatch kernels against their bounds (best of 20 rounds each, same run):")

@@ -39,6 +39,7 @@ import numpy as np
 
 import pentapod_kin as pk
 from pentapod_kin.baselines import PythonKinematics
+from pentapod_kin.benchmark import machine
 
 KINDS = ("standing", "constant", "changing")
 
@@ -106,6 +107,7 @@ def main(argv: list[str] | None = None) -> None:
     part = "planner.step + ServoFrame.update" if args.servo_frame else "planner.step"
     if not 1 <= args.rounds <= 1000:
         parser.error(f"--rounds must be 1 to 1000, got {args.rounds}")
+    print(f"machine: {machine()}")
     with tempfile.TemporaryDirectory() as into:
         before = load_other(args.before, into)
         for kind in KINDS:  # compile (or load) both sides first

@@ -23,6 +23,7 @@ from typing import Any
 from tick_ab import KINDS, command_at  # bench/ is on the path of a script run from it
 
 import pentapod_kin as pk
+from pentapod_kin.benchmark import machine
 from pentapod_kin.gait import Planner
 
 
@@ -66,6 +67,7 @@ def main() -> None:
     for i in range(600, 600 + args.ticks):
         planner.step(command_at(args.command, i))
     total = (time.perf_counter_ns() - start) / args.ticks / 1000
+    print(f"machine: {machine()}")
     print(f"{args.command}: planner.step {total:.2f} us a tick (timers included), "
           f"mean of {args.ticks} ticks")
     for label, ns in spent.items():

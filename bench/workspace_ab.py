@@ -26,6 +26,7 @@ import numpy as np
 from tick_ab import load_other  # bench/ is on the path of a script run from it
 
 import pentapod_kin as pk
+from pentapod_kin.benchmark import machine
 
 
 def one_pose_seconds(package: Any) -> float:
@@ -58,6 +59,7 @@ def main(argv: list[str] | None = None) -> None:
     args = parser.parse_args(argv)
     if not 1 <= args.rounds <= 1000:
         parser.error(f"--rounds must be 1 to 1000, got {args.rounds}")
+    print(f"machine: {machine()}")
     with tempfile.TemporaryDirectory() as into:
         before = load_other(args.before, into)
         sides = (before, pk)

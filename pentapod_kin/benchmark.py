@@ -11,6 +11,8 @@ suites that guard the same figures.
 
 from __future__ import annotations
 
+import os
+import platform
 import sys
 import time
 from collections.abc import Callable
@@ -21,11 +23,13 @@ from typing import Any, TextIO
 import numpy as np
 
 from ._core import _bound, _kernels
+from ._core._config import VECTOR_BITS
 from .baselines import NumpyKinematics, PythonKinematics
 from .kinematics import forward, in_workspace, inverse
 from .robot import Robot
 
 __all__ = [
+    "Machine",
     "Timing",
     "benchmark_angles",
     "best_time",
@@ -36,6 +40,7 @@ __all__ = [
     "bound_timings",
     "bound_table",
     "control_cycle_time",
+    "machine",
     "report",
 ]
 
@@ -61,6 +66,122 @@ class Timing:
     def poses_per_second(self) -> float:
         """Poses per second."""
         return self.poses / self.seconds
+
+
+@dataclass(frozen=True)
+class Machine:
+    """The CPU a timing was taken on, as a benchmark report names it.
+
+    Two machines with the same model name can differ 2-3x on one kernel: the
+    development VMs all call themselves "AMD EPYC", and only the family and
+    model numbers tell a Zen 4 (family 25) from a Zen 5 (family 26), whose
+    512-bit divider does twice the work a cycle. So a report gives those
+    numbers and the vector instructions the CPU has beside the model name.
+
+    Attributes
+    ----------
+    model_name : str
+        The CPU's model name (``lscpu``'s "Model name").
+    vendor : str
+        ``vendor_id`` (``"AuthenticAMD"``, ``"GenuineIntel"``), or ``""``.
+    family, model, stepping : int or None
+        The CPU's family, model and stepping numbers (None where unknown).
+    logical_cpus : int
+    simd : str
+        The widest vector extension it has: ``"AVX-512"``, ``"AVX2"``,
+        ``"AVX"``, ``"SSE2"`` or ``"unknown"``.
+    vector_bits : int or None
+        The vector width the batch kernels get there: the widest the CPU has,
+        at most the 512 bits they ask LLVM for (``bench/asm_check.py`` shows
+        the width the compiled loops really use).
+    """
+
+    model_name: str
+    vendor: str
+    family: int | None
+    model: int | None
+    stepping: int | None
+    logical_cpus: int
+    simd: str
+    vector_bits: int | None
+
+    def __str__(self) -> str:
+        numbers = " ".join(f"{name} {value}" for name, value in (
+            ("family", self.family), ("model", self.model), ("stepping", self.stepping))
+            if value is not None)
+        ident = " ".join(part for part in (self.vendor, numbers) if part)
+        width = "" if self.vector_bits is None else f", {self.vector_bits}-bit kernel vectors"
+        return (f"{self.model_name}{f' ({ident})' if ident else ''}, "
+                f"{self.logical_cpus} logical CPUs, {self.simd}{width}")
+
+
+#: Vector extensions by the ``/proc/cpuinfo`` flag that shows them, widest first,
+#: with the vector width each gives double-precision code.
+_SIMD_FLAGS = (("avx512f", "AVX-512", 512), ("avx2", "AVX2", 256), ("avx", "AVX", 256),
+               ("sse2", "SSE2", 128))
+
+#: Read at most this much of ``/proc/cpuinfo`` (its first processor comes first).
+_CPUINFO_BYTES = 1 << 16
+
+
+def _cpuinfo() -> str:
+    try:
+        with open("/proc/cpuinfo", encoding="utf-8", errors="replace") as fh:
+            return fh.read(_CPUINFO_BYTES)
+    except OSError:
+        return ""
+
+
+def machine(cpuinfo: str | None = None) -> Machine:
+    r"""Return the :class:`Machine` this process runs on.
+
+    Parameters
+    ----------
+    cpuinfo : str, optional
+        Text in the format of Linux's ``/proc/cpuinfo``; by default that file
+        is read (elsewhere, or where it cannot be read, the fields it would
+        give are ``platform.processor()`` and None).
+
+    Returns
+    -------
+    Machine
+
+    Examples
+    --------
+    >>> from pentapod_kin.benchmark import machine
+    >>> m = machine("vendor_id : AuthenticAMD\ncpu family : 26\nmodel : 2\n"
+    ...             "model name : AMD EPYC\nflags : sse2 avx2 avx512f\n")
+    >>> (m.family, m.simd, m.vector_bits)
+    (26, 'AVX-512', 512)
+    """
+    text = _cpuinfo() if cpuinfo is None else cpuinfo
+    fields: dict[str, str] = {}
+    for line in text.splitlines():
+        if not line.strip():
+            if fields:
+                break  # the first processor's block is enough
+            continue
+        key, sep, value = line.partition(":")
+        if sep:
+            fields.setdefault(key.strip(), value.strip())
+
+    def number(key: str) -> int | None:
+        value = fields.get(key, "")
+        return int(value) if value.isdigit() and len(value) < 6 else None
+
+    flags = set(fields.get("flags", "").split())
+    simd, bits = next(((name, width) for flag, name, width in _SIMD_FLAGS if flag in flags),
+                      ("unknown", None))
+    return Machine(
+        model_name=fields.get("model name") or platform.processor() or "unknown CPU",
+        vendor=fields.get("vendor_id", ""),
+        family=number("cpu family"),
+        model=number("model"),
+        stepping=number("stepping"),
+        logical_cpus=os.cpu_count() or 1,
+        simd=simd,
+        vector_bits=None if bits is None else min(bits, VECTOR_BITS),
+    )
 
 
 def best_time(fn: Callable[[], object], round_s: float = 0.05, rounds: int = 5) -> float:
@@ -240,6 +361,7 @@ def report(robot: Robot | None = None, quick: bool = False, file: TextIO = sys.s
     file : text stream, default stdout
     """
     robot = Robot() if robot is None else robot
+    print(f"machine: {machine()}", file=file)
     sizes = (1, 100, 10_000) if quick else (1, 100, 10_000, 200_000)
     round_s = 0.01 if quick else 0.1
     timings = kinematics_timings(robot, sizes, python_max=100 if quick else 10_000,
