@@ -54,7 +54,7 @@ def main() -> None:
         planner.step(command_at(args.command, i))
     spent: dict[str, int] = {}
     footholds, stepping = planner._footholds, planner._stepping
-    for obj, name, label in ((planner, "_watchdog", "watchdog"),
+    for obj, name, label in ((planner._watchdog, "follow", "watchdog"),
                              (planner._posing, "plan", "posing plan"),
                              (footholds, "replan", "foothold re-plan"),
                              (footholds._replan_kernel, "call", "  its compiled search"),

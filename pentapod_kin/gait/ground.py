@@ -31,6 +31,10 @@ def _as_terrain(terrain: Any) -> Terrain:
     return terrain
 
 
+#: A body within this of its standing pose (m, rad) needs no settling.
+SETTLED = 1e-9
+
+
 class Ground:
     """Terrain queries of the planner, checked.
 
@@ -127,6 +131,17 @@ class Ground:
         landed = np.empty_like(walk.feet)
         landed_feet(walk.pose, walk.feet, walk.contact, walk.target_body, landed)
         return self.plane_pose(landed[walk.active], walk.pose, stand_height, attitude)
+
+    def settle(self, walk: Walk, stand_height: float, attitude: str, step: np.ndarray) -> bool:
+        """Ask this tick's change of the body's height and attitude (``walk.settle``).
+
+        Towards :meth:`stance_pose`, by at most ``step`` ``(3,)`` in ``z, roll,
+        pitch``. Returns False once the body stands within :data:`SETTLED` of
+        that pose on level ground (it need not settle further), else True.
+        """
+        error = self.stance_pose(walk, stand_height, attitude) - walk.pose[2:5]
+        walk.settle[:] = np.clip(error, -step, step)
+        return not (self.flat and np.abs(error).max() <= SETTLED)
 
     def plane_pose(self, landed: np.ndarray, pose: np.ndarray, stand_height: float,
                    attitude: str) -> np.ndarray:

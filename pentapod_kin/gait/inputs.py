@@ -1,4 +1,4 @@
-"""The planner's checks of what it is given each call: a command, a pose, an offset, a tilt.
+"""The planner's checks of what it is given each call: a command, contacts, a pose, a tilt.
 
 Each returns the value as a float64 array, or raises ``ValueError`` with one
 line naming what was received.
@@ -11,7 +11,7 @@ from typing import Any
 
 import numpy as np
 
-__all__ = ["as_command", "as_numbers", "as_pose"]
+__all__ = ["as_command", "as_contacts", "as_numbers", "as_pose"]
 
 
 def as_command(command: Any) -> np.ndarray:
@@ -30,6 +30,15 @@ def as_command(command: Any) -> np.ndarray:
         raise ValueError(f"command must have shape (3,) = (vx, vy, wz), got shape {c.shape}")
     if not np.isfinite(c).all():
         raise ValueError(f"command must be finite, got {c.tolist()}")
+    return c
+
+
+def as_contacts(contacts: Any, n_legs: int) -> np.ndarray:
+    """``contacts`` as given if a bool ``(n_legs,)`` array, else ValueError naming it."""
+    c = np.asarray(contacts)
+    if c.dtype != np.bool_ or c.shape != (n_legs,):
+        raise ValueError(f"contacts must be bool of shape ({n_legs},), got {c.dtype} of shape "
+                         f"{c.shape}")
     return c
 
 

@@ -32,41 +32,35 @@ from numpy.typing import ArrayLike
 from .._arrays import check_robot
 from .._core._typed_call import TypedCall
 from .._scalars import leg_indices, positive, real
-from ..frames import pose_rotation
 from ..robot import Robot
 from ..terrain import Terrain
 from .body_motion import acceleration_scale, body_kernel
 from .crawl import Crawl
 from .footholds import Footholds
 from .ground import Ground
-from .inputs import as_command, as_pose
+from .inputs import as_command, as_contacts
 from .level_tick import level_tick
 from .params import GaitParams, ResolvedGaitParams
 from .posing import Posing
 from .stability import margin
+from .start import place, stand_on_working_legs
 from .state import GaitState
 from .stepping import FreeGait, Stepping
 from .swing import (
     hold_in_world,
     probe_down,
     sense_touchdown,
-    solve_one,
     swing_tick,
 )
 from .tilt import as_tilt, ease_heights, place_by_tilt
 from .walk import BODY_ORIGIN, Walk
+from .watchdog import CommandWatchdog
 
 __all__ = ["Planner"]
-
-#: Rounding allowance on times summed tick by tick, seconds.
-_TIME_TOL = 1e-9
 
 #: The keyword options of :class:`Planner` (each a field of :class:`GaitParams`).
 OPTIONS = ("min_margin", "lift_height", "foothold_margin", "lookahead", "min_swing_time",
            "attitude", "command_timeout", "touchdown_speed")
-
-#: A start pose within this of the standing pose (m, rad) needs no settling.
-_SETTLED = 1e-9
 
 
 def _as_params(robot: Robot, params: Any, disabled: tuple[int, ...],
@@ -164,6 +158,7 @@ command_timeout, touchdown_speed : optional
                                     if self._disabled else FreeGait(robot, p, self._footholds))
         self._max_step = robot.servo_speed * self._dt
         self._du_max = min(1.0, self._dt / p.min_swing_time)
+        self._settle_step = np.array([p.settle_speed, p.tilt_speed, p.tilt_speed]) * self._dt
         # crawling with the acceleration limited, the margins are kept where the
         # body could stop: it is held at the margin under every step, and a stop
         # within a tick shakes the three feet down (the walk's stops are rare)
@@ -183,61 +178,15 @@ command_timeout, touchdown_speed : optional
         # every foot down while the robot is placed (disabled legs leave after)
         w.contact[:] = True
         self._stepping.prepare(w)
-        self._settling = self._place(start_pose, start_feet)
+        self._settling = place(w, self._ground, robot.stand_height, p.attitude, start_pose,
+                               start_feet)
         self._stepping.start(w)
         self._footholds.find_support_points(w.neutral)
-        self._stand_on_working_legs()
-        self._received = np.zeros(3)
-        self._received_t: float | None = None
+        stand_on_working_legs(w, self._stepping, robot, p.lift_height)
+        self._watchdog = CommandWatchdog(p.command_timeout)
         self._was_contact = w.contact.copy()
         self._next_pose = np.empty(6)
         self._next_angles = np.empty((robot.n_legs, 3))
-
-    # ---------------------------------------------------------------- set-up
-
-    def _place(self, start_pose: Any, start_feet: Any) -> bool:
-        """Put the body and feet where the robot starts; True if the body must settle."""
-        w, ground = self._walk, self._ground
-        if start_pose is None:
-            w.feet = w.neutral + [0.0, 0.0, self._robot.stand_height]
-            if not ground.flat:
-                # stand on the terrain: feet on the ground below their neutral
-                # points, the body at its standing pose over them
-                for _ in range(2):
-                    w.feet = ground.world(w.pose, w.neutral)
-                    w.pose[2:5] = self._stance()
-                w.feet = ground.world(w.pose, w.neutral)
-            return not ground.flat
-        w.pose = as_pose(start_pose, "start_pose")
-        if start_feet is None:
-            w.feet = ground.world(w.pose, w.neutral)
-        else:
-            feet = np.array(start_feet, dtype=np.float64)
-            if feet.shape != (self._robot.n_legs, 3) or not np.isfinite(feet).all():
-                raise ValueError(f"start_feet must be finite of shape ({self._robot.n_legs}, "
-                                 f"3), got {start_feet!r:.80}")
-            w.feet = feet
-        error = self._stance() - w.pose[2:5]
-        return not ground.flat or bool(np.abs(error).max() > _SETTLED)
-
-    def _stand_on_working_legs(self) -> None:
-        """Solve the start pose; disabled legs tucked up and carried by the body."""
-        w, robot = self._walk, self._robot
-        feet_body = self._stepping.tucked_feet(w.neutral, w.feet_body())
-        w.contact &= w.active
-        w.feet[~w.active] = w.pose[:3] + feet_body[~w.active] @ pose_rotation(w.pose).T
-        w.angles = np.empty_like(feet_body)
-        for leg in range(robot.n_legs):
-            theta, phi, alpha, ok = solve_one(*feet_body[leg], robot._params, leg)
-            if not ok:
-                raise ValueError(f"foot of leg {leg} at {feet_body[leg].tolist()} (body frame) "
-                                 "is outside its workspace")
-            w.angles[leg] = theta, phi, alpha
-        w.target_body = feet_body.copy()
-        w.swing_body = feet_body.copy()
-        w.swing_lift[:] = self._params.lift_height
-        w.target_world = w.feet.copy()
-        w.margin = float(margin(w.feet, w.contact, *w.com()))
 
     # ---------------------------------------------------------------- read-only options
 
@@ -327,7 +276,7 @@ command_timeout, touchdown_speed : optional
             is unchanged.
         """
         c = None if command is None else as_command(command)
-        sensed = None if contacts is None else self._as_contacts(contacts)
+        sensed = None if contacts is None else as_contacts(contacts, self._robot.n_legs)
         offset = None if pose is None else self._posing.check(pose)
         self.advance(c, sensed, offset, None if tilt is None else as_tilt(tilt))
         return self.state
@@ -365,33 +314,7 @@ command_timeout, touchdown_speed : optional
             If a value is not a finite real number; the state is unchanged.
         """
         x, y, yaw = real(x, "x"), real(y, "y"), real(yaw, "yaw")
-        w = self._walk
-        turn_by = yaw - w.pose[5]
-        c, s = math.cos(turn_by), math.sin(turn_by)
-        turn = np.array([[c, -s], [s, c]])
-        shift = np.array([x, y]) - turn @ w.pose[:2]
-        w.pose[:2] = x, y
-        w.pose[5] = yaw
-        w.feet[:, :2] = w.feet[:, :2] @ turn.T + shift
-        w.target_world[:, :2] = w.target_world[:, :2] @ turn.T + shift
-        self._stepping.reanchor(turn, shift)
-
-    def _as_contacts(self, contacts: Any) -> np.ndarray:
-        c = np.asarray(contacts)
-        if c.dtype != np.bool_ or c.shape != (self._robot.n_legs,):
-            raise ValueError(f"contacts must be bool of shape ({self._robot.n_legs},), got "
-                             f"{c.dtype} of shape {c.shape}")
-        return c
-
-    def _watchdog(self, command: np.ndarray | None) -> np.ndarray:
-        """Return the command to follow: a fresh one, else the last until it times out."""
-        if command is not None:
-            self._received, self._received_t = command, self.t
-            return command
-        if self._received_t is not None and (
-                self.t - self._received_t < self._params.command_timeout - _TIME_TOL):
-            return self._received
-        return np.zeros(3)
+        self._stepping.reanchor(*self._walk.reanchor(x, y, yaw))
 
     @property
     def state(self) -> GaitState:
@@ -407,7 +330,7 @@ command_timeout, touchdown_speed : optional
                 offset: np.ndarray | None = None, tilt: np.ndarray | None = None) -> None:
         """One tick on checked input (``command`` (3,) float64 or None); see :meth:`step`."""
         w, p, rise, posing = self._walk, self._params, self._params.rise_fraction, self._posing
-        command = self._watchdog(command)
+        command = self._watchdog.follow(command, self.t)
         if offset is not None:
             posing.ask(offset)
             w.leg_params, w.posed = posing.read_params, True
@@ -429,8 +352,9 @@ command_timeout, touchdown_speed : optional
                                                limit / self._robot.body_radius)
         # on uneven ground, or feeling for it, or from an unsettled start,
         # the body settles over the feet
-        if self._settling or sensed is not None:
-            self._settle_body()
+        if (self._settling or sensed is not None) and not self._ground.settle(
+                w, self._robot.stand_height, p.attitude, self._settle_step):
+            self._settling = False
         body = (posing.leg_params, w.pose, twist, w.settle, posing.offset, posing.step,
                 self._dt, w.feet, w.contact, w.angles, self._max_step, p.min_margin,
                 p.min_margin + p.lift_margin_buffer, p.lift_height, w.target_body, w.swing_body,
@@ -472,17 +396,3 @@ command_timeout, touchdown_speed : optional
         if sensed is not None or tilt is not None:  # feet or contacts moved since
             w.margin = float(margin(w.feet, w.contact, *w.com()))
         self.t += self._dt
-
-    def _stance(self) -> np.ndarray:
-        """Body ``z, roll, pitch`` standing over the working feet once the swings land."""
-        return self._ground.stance_pose(self._walk, self._robot.stand_height,
-                                        self._params.attitude)
-
-    def _settle_body(self) -> None:
-        """Ask this tick's change of body height and attitude, at the settling speeds."""
-        w, p = self._walk, self._params
-        error = self._stance() - w.pose[2:5]
-        limit = np.array([p.settle_speed, p.tilt_speed, p.tilt_speed]) * self._dt
-        w.settle[:] = np.clip(error, -limit, limit)
-        if self._ground.flat and np.abs(error).max() <= _SETTLED:
-            self._settling = False

@@ -9,6 +9,8 @@ its swings.
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 from numba import njit
 from numpy.typing import NDArray
@@ -136,3 +138,21 @@ class Walk:
     def swing_start(self, leg: int) -> np.ndarray:
         """Where a swing of ``leg`` starts from: the swing foot, or the stance foot (body frame)."""
         return self.swing_body[leg] if not self.contact[leg] else self.feet_body()[leg]
+
+    def reanchor(self, x: float, y: float, yaw: float) -> tuple[np.ndarray, np.ndarray]:
+        """Move the body onto ``x, y, yaw`` and the world points with it, rigidly.
+
+        The feet and swing targets (world frame) move by the one planar map
+        ``p -> turn @ p + shift`` that puts the body's ``x, y, yaw`` there;
+        returns ``turn`` (2, 2) and ``shift`` (2,) for the world points a
+        stepping strategy keeps of its own.
+        """
+        turn_by = yaw - self.pose[5]
+        c, s = math.cos(turn_by), math.sin(turn_by)
+        turn = np.array([[c, -s], [s, c]])
+        shift = np.array([x, y]) - turn @ self.pose[:2]
+        self.pose[:2] = x, y
+        self.pose[5] = yaw
+        self.feet[:, :2] = self.feet[:, :2] @ turn.T + shift
+        self.target_world[:, :2] = self.target_world[:, :2] @ turn.T + shift
+        return turn, shift
