@@ -22,7 +22,7 @@ from pentapod_kin.gait import (
     sit_down,
     stand_up,
 )
-from pentapod_kin.gait.body_motion import acceleration_scale, body_kernel
+from pentapod_kin.gait.body_motion import acceleration_scale, body_kernel, body_scratch
 from pentapod_kin.gait.params import RELATIVE
 from pentapod_kin.gait.swing import swing_point, swing_time
 
@@ -278,7 +278,7 @@ def test_body_kernel_matches_reference(seed):
                         np.zeros(6), DT, feet, contact, angles, max_step, 0.01, 0.013, 0.03,
                         target, target.copy(), none, phase, 0.15, feet.copy(),
                         np.ones(n, dtype=bool), np.zeros(3), 0.0, 12, new_pose, new_angles,
-                        velocity)
+                        velocity, *body_scratch(n))
     want = reference.body_scale(ROBOT, pose, twist, DT, feet, contact, angles, max_step, 0.01,
                                 0.03, 12)
     assert scale == want

@@ -30,7 +30,7 @@ from .posing import set_offset
 from .stability import due_margins, landed_feet, margin_into
 from .swing import solve_within, swing_masks
 
-__all__: list[str] = []
+__all__ = ["body_scratch"]
 
 # Array types of the kernels' arguments (Numba compiles them for these dtypes).
 _F = NDArray[np.float64]
@@ -40,6 +40,25 @@ _Rows = tuple[float, float, float, float, float, float, float, float, float]
 
 #: Samples of a posed swing foot's straight way to its target, checked per trial.
 _WAY_SAMPLES = 8
+
+#: :func:`body_kernel`'s float scratch: per leg the held points and landed feet
+#: (3 each), the margins and the due legs' floors (1 each), the margins' hull
+#: scratch (8); then a zero pose step (6) and the settle and step asked (3, 6).
+_FLOATS_PER_LEG = 16
+_FLOATS = 15
+#: Its bool scratch per leg: the four swing masks, the kept limits, the hull's others.
+_BOOLS_PER_LEG = 6
+
+
+def body_scratch(n_legs: int) -> tuple[np.ndarray, np.ndarray]:
+    """Return the float and bool scratch of :func:`body_kernel` for ``n_legs`` legs.
+
+    Made once by its caller, so the kernel allocates nothing and is compiled
+    without Numba's reference counting: then converting its thirty-odd
+    arguments, every tick, takes no reference-counted wrapper per array.
+    """
+    return (np.empty(_FLOATS_PER_LEG * n_legs + _FLOATS),
+            np.empty(_BOOLS_PER_LEG * n_legs, dtype=np.bool_))
 
 
 def acceleration_scale(twist: _F, velocity: _F, linear: float, angular: float) -> float:
@@ -185,13 +204,35 @@ def feasible(p: _F, pose: _F, twist: _F, settle: _F, offset: _F, step: _F, scale
     return True
 
 
-@njit(**JIT)
+@njit(inline="always", **JIT)
+def _any_nonzero(a: _F) -> bool:
+    for k in range(a.size):
+        if a[k] != 0.0:
+            return True
+    return False
+
+
+@njit(inline="always", **JIT)
+def _copy(a: _F, out: _F) -> None:
+    """``out[:] = a`` element by element: the slice assignment may copy ``a`` first (allocating)."""
+    for k in range(a.size):
+        out[k] = a[k]
+
+
+@njit(inline="always", **JIT)
+def _scaled(factor: float, a: _F, out: _F) -> None:
+    """``out[:] = factor * a`` without the temporary array."""
+    for k in range(a.size):
+        out[k] = factor * a[k]
+
+
+@njit(**LEAF_JIT)
 def body_kernel(p: _F, pose: _F, twist: _F, settle: _F, offset: _F, step: _F, dt: float,
                 feet: _F, stance: _B, prev: _F, max_step: float, min_margin: float,
                 lift_margin: float, lift: float, target_body: _F, swing_body: _F, due: _B,
                 phase: _F, rise: float, target_world: _F, active: _B, com_body: _F,
                 brake: float, bisections: int, new_pose: _F, angles: _F,
-                velocity: _F) -> float:
+                velocity: _F, floats: _F, bools: _B) -> float:
     """Largest scale in [0, 1] of ``twist`` this tick that keeps every limit.
 
     ``settle`` is the change of body height, roll and pitch asked this tick
@@ -216,20 +257,23 @@ def body_kernel(p: _F, pose: _F, twist: _F, settle: _F, offset: _F, step: _F, dt
     them so).
     Writes the pose reached, the joint angles there and the body velocity
     achieved (the scale times ``twist``). Scale 0 (standing) always works
-    when the previous tick was feasible.
+    when the previous tick was feasible. ``floats`` and ``bools`` are
+    :func:`body_scratch` of the legs.
     """
     n = feet.shape[0]
+    held_world, landed = floats[:3 * n].reshape((n, 3)), floats[3 * n:6 * n].reshape((n, 3))
+    margins, due_floor = floats[6 * n:7 * n], floats[7 * n:8 * n]
+    # the margins' scratch, one for the tick's many margins
+    scratch = floats[8 * n:16 * n].reshape((4, 2 * n))
+    no_step = floats[16 * n:16 * n + 6]
+    asked, asked_step = floats[16 * n + 6:16 * n + 9], floats[16 * n + 9:16 * n + 15]
+    masks, others = bools[:4 * n].reshape((4, n)), bools[5 * n:6 * n]
     # the held swing feet and their points, as the swing kernel holds them
-    masks, held_world = np.empty((4, n), dtype=np.bool_), np.empty((n, 3))
     swing_masks(stance, active, phase, rise, feet, target_world, masks, held_world)
     held = masks[2]
-    landed = np.empty((n, 3))
-    margins = np.empty(n)
     # the limits a leg keeps if it keeps them now: a stance foot liftable, a
     # posed swing foot with its ways on to its target
-    kept = np.empty(n, dtype=np.bool_)
-    # the margins' scratch, made once for the tick's many margins
-    scratch, others = np.empty((4, 2 * n)), np.empty(n, dtype=np.bool_)
+    kept = bools[4 * n:5 * n]
     posed = p.shape[1] > N_PARAMS
     r = rotation_rows(pose[3], pose[4], pose[5])
     for leg in range(n):
@@ -242,9 +286,9 @@ def body_kernel(p: _F, pose: _F, twist: _F, settle: _F, offset: _F, step: _F, dt
                                  held_world[leg, 2])
             # a held point already out of reach is let go (the foot follows the body)
             held[leg] = solve_foot(bx, by, bz, p, leg)[3]
-    cx, cy = com(p, pose, r, offset, np.zeros(6), com_body)
+    no_step[:] = 0.0
+    cx, cy = com(p, pose, r, offset, no_step, com_body)
     floor = min(min_margin, margin_into(feet, stance, cx, cy, scratch))
-    due_floor = np.empty(n)
     landed_feet(pose, feet, stance, target_body, landed)
     due_margins(landed, stance, due, active, cx, cy, due_floor, scratch, others)
     for leg in range(n):
@@ -256,22 +300,21 @@ def body_kernel(p: _F, pose: _F, twist: _F, settle: _F, offset: _F, step: _F, dt
                         margins, kept, held, held_world, active, com_body, brake, new_pose,
                         angles, scratch, others)
 
-    if (settle[0] != 0.0 or settle[1] != 0.0 or settle[2] != 0.0
-            or np.any(step != 0.0)):
-        asked = settle.copy()
-        asked_step = step.copy()
+    _copy(settle, asked)
+    _copy(step, asked_step)
+    if _any_nonzero(asked) or _any_nonzero(asked_step):
         if not fits(0.0, floor):
             low, high = 0.0, 1.0
             for _ in range(bisections):
                 mid = 0.5 * (low + high)
-                settle[:] = mid * asked
-                step[:] = mid * asked_step
+                _scaled(mid, asked, settle)
+                _scaled(mid, asked_step, step)
                 if fits(0.0, floor):
                     low = mid
                 else:
                     high = mid
-            settle[:] = low * asked
-            step[:] = low * asked_step
+            _scaled(low, asked, settle)
+            _scaled(low, asked_step, step)
     scale = 1.0
     if not fits(1.0, floor):
         low, high = 0.0, 1.0

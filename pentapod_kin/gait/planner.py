@@ -34,7 +34,7 @@ from .._core._typed_call import TypedCall
 from .._scalars import leg_indices, positive, real
 from ..robot import Robot
 from ..terrain import Terrain
-from .body_motion import acceleration_scale, body_kernel
+from .body_motion import acceleration_scale, body_kernel, body_scratch
 from .crawl import Crawl
 from .footholds import Footholds
 from .ground import Ground
@@ -187,6 +187,9 @@ command_timeout, touchdown_speed : optional
         self._was_contact = w.contact.copy()
         self._next_pose = np.empty(6)
         self._next_angles = np.empty((robot.n_legs, 3))
+        # the tick kernels' scratch: made once, so they allocate nothing
+        self._body_scratch = body_scratch(robot.n_legs)
+        self._hull = np.empty((4, 2 * robot.n_legs))
 
     # ---------------------------------------------------------------- read-only options
 
@@ -359,12 +362,13 @@ command_timeout, touchdown_speed : optional
                 self._dt, w.feet, w.contact, w.angles, self._max_step, p.min_margin,
                 p.min_margin + p.lift_margin_buffer, p.lift_height, w.target_body, w.swing_body,
                 self._stepping.due, w.phase, rise, w.target_world, w.active, w.com_body,
-                self._brake, p.bisections, self._next_pose, self._next_angles, w.velocity)
+                self._brake, p.bisections, self._next_pose, self._next_angles, w.velocity,
+                *self._body_scratch)
         if (sensed is None and tilt is None and posing.target is None and self._ground.flat
                 and w.com_body is BODY_ORIGIN):
             # nothing between the two kernels to do: both in one call, the same to the bit
             w.scale, w.margin = self._level_tick.call(*body, w.leg_params, w.start_z,
-                                                      w.swing_lift, self._du_max)
+                                                      w.swing_lift, self._du_max, self._hull)
             w.pose, self._next_pose = self._next_pose, w.pose
             w.angles, self._next_angles = self._next_angles, w.angles
             self.t += self._dt
@@ -385,7 +389,7 @@ command_timeout, touchdown_speed : optional
             w.leg_params, w.pose, w.feet, w.swing_body, w.contact, w.phase, w.target_body,
             w.target_world, w.start_z, w.swing_lift, self._du_max, w.angles, self._max_step,
             math.inf if sensed is None else p.touchdown_speed * self._dt, w.active, rise,
-            p.bisections, level, *w.com(), self._next_angles,
+            p.bisections, level, *w.com(), self._next_angles, self._hull,
         )
         w.angles, self._next_angles = self._next_angles, w.angles
         if sensed is not None:

@@ -21,7 +21,7 @@ from .._core._frames import rotation_rows, to_body, to_world
 from .._core._params import N_PARAMS
 from ..frames import pose_to_body, pose_to_world
 from .ground import Ground
-from .stability import margin
+from .stability import margin_into
 from .walk import Walk
 
 __all__: list[str] = []
@@ -318,23 +318,27 @@ def _masks(walk: Walk, rise: float) -> tuple[np.ndarray, np.ndarray, int]:
     return out, points, moving
 
 
-@njit(**JIT)
+@njit(**LEAF_JIT)
 def swing_tick(p: _F, pose: _F, feet: _F, swing_body: _F, contact: _B, phase: _F,
                target_body: _F, target_world: _F, start_z: _F, lift: _F, du_max: float,
                prev: _F, max_step: float, max_drop: float, active: _B, rise: float,
-               bisections: int, level: bool, cx: float, cy: float, angles: _F) -> float:
+               bisections: int, level: bool, cx: float, cy: float, angles: _F,
+               hull: _F) -> float:
     """Move the swings for one tick in one call; return the stability margin after it.
 
     On ``level`` ground (flat, at ``z = 0``) :func:`hold_on_level_ground`
     first (elsewhere the caller holds the swings, :func:`hold_in_world`);
     then :func:`swing_kernel`; then the margin of the feet (the stance ones
     with those that touched down) about the centre of mass ``(cx, cy)``.
+    ``hull`` is the margin's scratch, ``(4, 2 n_legs)``: made once by the
+    caller, so nothing is allocated (no reference counting, as the kernels
+    it calls).
     """
     if level:
         hold_on_level_ground(pose, contact, active, phase, rise, target_body, target_world)
     swing_kernel(p, pose, feet, swing_body, contact, phase, target_body, start_z, lift, du_max,
                  prev, max_step, max_drop, active, rise, bisections, angles)
-    return margin(feet, contact, cx, cy)
+    return margin_into(feet, contact, cx, cy, hull)
 
 
 @njit(**LEAF_JIT)
