@@ -18,6 +18,7 @@ from __future__ import annotations
 
 import argparse
 import time
+import types
 from typing import Any
 
 from tick_ab import KINDS, command_at  # bench/ is on the path of a script run from it
@@ -54,6 +55,8 @@ def main() -> None:
         planner.step(command_at(args.command, i))
     spent: dict[str, int] = {}
     footholds, stepping = planner._footholds, planner._stepping
+    # the watchdog's slots take no wrapper: time its method through a plain namespace
+    planner._watchdog = types.SimpleNamespace(follow=planner._watchdog.follow)
     for obj, name, label in ((planner._watchdog, "follow", "watchdog"),
                              (planner._posing, "plan", "posing plan"),
                              (footholds, "replan", "foothold re-plan"),
