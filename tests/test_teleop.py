@@ -15,7 +15,10 @@ from pentapod_kin.cli import teleop as teleop_cli  # noqa: E402
 from pentapod_kin.remote import PULSE_SYNC, Mode, Posture, decode_pulse_frame, encode  # noqa: E402
 from pentapod_kin.servo import ServoMap  # noqa: E402
 from pentapod_kin.teleop import TeleopServer  # noqa: E402
-from tests.test_remote import assert_feet_follow_the_angles, assert_servos_can_follow  # noqa: E402
+from tests.test_remote_controller import (  # noqa: E402
+    assert_feet_follow_the_angles,
+    assert_servos_can_follow,
+)
 
 ROBOT = pk.Robot()
 #: Commands sent at 20 Hz, twice the report's FU1 minimum.
