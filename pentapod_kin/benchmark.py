@@ -146,6 +146,11 @@ def machine(cpuinfo: str | None = None) -> Machine:
     -------
     Machine
 
+    Raises
+    ------
+    TypeError
+        If ``cpuinfo`` is neither a str nor None.
+
     Examples
     --------
     >>> from pentapod_kin.benchmark import machine
@@ -154,6 +159,9 @@ def machine(cpuinfo: str | None = None) -> Machine:
     >>> (m.family, m.simd, m.vector_bits)
     (26, 'AVX-512', 512)
     """
+    if cpuinfo is not None and not isinstance(cpuinfo, str):
+        raise TypeError(f"cpuinfo must be a str (the text of /proc/cpuinfo) or None, got "
+                        f"{type(cpuinfo).__name__}")
     text = _cpuinfo() if cpuinfo is None else cpuinfo
     fields: dict[str, str] = {}
     for line in text.splitlines():

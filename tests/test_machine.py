@@ -63,3 +63,9 @@ def test_unknown_or_odd_text_gives_none_not_an_error(text):
 
 def test_this_machine_is_described():
     assert str(machine()).count("logical CPUs") == 1
+
+
+@pytest.mark.parametrize("bad", [b"cpu family : 26\n", 26, ["model : 2"]])
+def test_cpuinfo_that_is_not_text_is_refused(bad):
+    with pytest.raises(TypeError, match=rf"^cpuinfo must be a str .* got {type(bad).__name__}$"):
+        machine(bad)
