@@ -19,8 +19,11 @@ JIT: dict[str, Any] = {"cache": True, "nogil": True, "fastmath": FASTMATH, "erro
 #: The same for the one-pose kernels, which keep the GIL: releasing and taking
 #: it back costs about a tenth of such a call (35 of 430 ns on the 2-vCPU
 #: development VM, the bare compiled entry point of the inverse), and the call
-#: is over before another thread could have used it.
-POSE_JIT: dict[str, Any] = {**JIT, "nogil": False}
+#: is over before another thread could have used it. They allocate nothing, so
+#: they are compiled without Numba's reference counting too (``_nrt``, as
+#: :data:`LEAF_JIT`): converting an array argument then makes no counted
+#: wrapper, which at one pose is a good part of the call.
+POSE_JIT: dict[str, Any] = {**JIT, "nogil": False, "_nrt": False}
 
 #: The same, for kernels that allocate nothing and are called many times a
 #: tick: without Numba's reference counting (``_nrt``), a function takes each

@@ -320,19 +320,20 @@ def exit_distance_kernel(feet, directions, p, q, tol, out):
                                         leg, tol, events)
 
 
-@njit(pose_signatures(2, types.Array(types.float64, 1, "A"), types.float64, tables=2),
-      **POSE_JIT)
-def exit_distance_pose_kernel(feet, directions, p, q, out, tol):
+@njit(pose_signatures(2, types.Array(types.float64, 1, "A"), types.float64,
+                      types.Array(types.float64, 1, "C"), tables=2), **POSE_JIT)
+def exit_distance_pose_kernel(feet, directions, p, q, out, tol, events):
     """:func:`exit_distance_kernel` for one pose: feet ``(n, 3)``, directions ``(n, 2)``.
 
     Compiled as the kernels of :mod:`._pose` (any strides; anything else is a
-    TypeError). Returns False, writing nothing, unless the shapes fit the robot.
+    TypeError), allocating nothing: ``events`` is the crossings' scratch, at
+    least :data:`MAX_EVENTS` floats. Returns False, writing nothing, unless
+    the shapes fit the robot and the scratch is long enough.
     """
     n = p.shape[0]
     if not (feet.shape[0] == n and feet.shape[1] == 3 and directions.shape[0] == n
-            and directions.shape[1] == 2 and out.shape[0] == n):
+            and directions.shape[1] == 2 and out.shape[0] == n and events.size >= MAX_EVENTS):
         return False
-    events = np.empty(MAX_EVENTS)
     for leg in range(n):
         out[leg] = exit_distance(feet[leg, 0], feet[leg, 1], feet[leg, 2], directions[leg, 0],
                                  directions[leg, 1], p, q, leg, tol, events)
