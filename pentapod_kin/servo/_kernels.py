@@ -10,7 +10,10 @@ nothing they cannot report: a kernel returns a status and the checked callers
 :class:`~pentapod_kin.servo.ServoFrame`) raise the messages.
 
 No ``fastmath`` flags: ``arcp`` would let LLVM turn ``pulse / tick`` into
-``pulse * (1 / tick)``, which rounds differently for most ticks.
+``pulse * (1 / tick)``, which rounds differently for most ticks. They
+allocate nothing (their callers pass every output and scratch), so they are
+compiled without Numba's reference counting: a call converts its arrays
+without a counted wrapper each (``ServoFrame.update`` makes one a tick).
 """
 
 from __future__ import annotations
@@ -24,7 +27,7 @@ from numpy.typing import NDArray
 
 __all__ = ["frame_kernel", "pulses_kernel", "schedule_kernel"]
 
-_JIT: dict[str, Any] = {"cache": True, "nogil": True, "error_model": "numpy"}
+_JIT: dict[str, Any] = {"cache": True, "nogil": True, "error_model": "numpy", "_nrt": False}
 
 _F = NDArray[np.float64]
 _I = NDArray[np.intp]
