@@ -23,11 +23,11 @@ Each benchmark records ``op``, ``impl`` and ``poses`` in ``extra_info``.
 import numpy as np
 import pytest
 from conftest import BATCH_SIZES
+from one_pose_ab import one_pose_calls
 
 import pentapod_kin as pk
 from pentapod_kin import native
 from pentapod_kin.benchmark import bound_calls
-from pentapod_kin.workspace import boundary_distance
 
 #: Poses of the kernel-against-bound benchmarks.
 BOUND_POSES = 200_000
@@ -145,18 +145,7 @@ def pinocchio_fk(robot, angles):
 def _one_pose_calls(robot, feet, angles):
     """Every public call on one pose, with ``out=`` where it has one."""
     directions = np.ascontiguousarray(np.tile([1.0, 0.0], (robot.n_legs, 1)))
-    ik_out = (np.empty_like(feet), np.empty(robot.n_legs, dtype=bool))
-    fk_out, mask_out = np.empty_like(angles), np.empty(robot.n_legs, dtype=bool)
-    return {
-        "inverse": lambda: pk.inverse(robot, feet),
-        "inverse out=": lambda: pk.inverse(robot, feet, out=ik_out),
-        "forward": lambda: pk.forward(robot, angles),
-        "forward out=": lambda: pk.forward(robot, angles, out=fk_out),
-        "in_workspace": lambda: pk.in_workspace(robot, feet),
-        "in_workspace out=": lambda: pk.in_workspace(robot, feet, out=mask_out),
-        "leg_points": lambda: pk.leg_points(robot, angles),
-        "boundary_distance": lambda: boundary_distance(robot, feet, directions),
-    }
+    return one_pose_calls(pk, robot, feet, angles, directions)
 
 
 @pytest.mark.parametrize("call", list(_one_pose_calls(pk.Robot(), np.zeros((5, 3)),

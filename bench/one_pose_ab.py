@@ -18,27 +18,27 @@ Run from the repository root (``BEFORE`` another checkout, e.g. made by
 
 from __future__ import annotations
 
-import argparse
 import tempfile
 import timeit
 from collections.abc import Callable
 from typing import Any
 
 import numpy as np
-from tick_ab import load_other  # bench/ is on the path of a script run from it
+from tick_ab import ab_arguments, load_other  # bench/ is on the path of a script run from it
 
 import pentapod_kin as pk
-from pentapod_kin.benchmark import machine
 
 
-def one_pose_calls(package: Any) -> dict[str, Callable[[], object]]:
-    """The one-pose calls of ``package`` on the default robot's neutral pose, by name."""
-    robot = package.Robot()
-    feet = np.ascontiguousarray(robot.neutral_feet)
-    angles = np.ascontiguousarray(package.inverse(robot, feet)[0])
-    directions = np.tile([1.0, 0.3], (robot.n_legs, 1))
-    out_angles, out_ok = np.empty_like(angles), np.empty(robot.n_legs, dtype=bool)
-    out_feet, out_mask = np.empty_like(feet), np.empty(robot.n_legs, dtype=bool)
+def one_pose_calls(package: Any, robot: Any, feet: np.ndarray, angles: np.ndarray,
+                   directions: np.ndarray) -> dict[str, Callable[[], object]]:
+    """Every public one-pose call of ``package``, with ``out=`` where it has one, by name.
+
+    ``feet`` and ``angles`` are one C-contiguous float64 pose, ``directions``
+    ``(n_legs, 2)`` those of ``boundary_distance``. ``bench_kinematics.py``
+    times the same calls.
+    """
+    out_angles, out_ok = np.empty_like(feet), np.empty(robot.n_legs, dtype=bool)
+    out_feet, out_mask = np.empty_like(angles), np.empty(robot.n_legs, dtype=bool)
     distance = package.workspace.boundary_distance
     return {
         "inverse": lambda: package.inverse(robot, feet),
@@ -52,22 +52,24 @@ def one_pose_calls(package: Any) -> dict[str, Callable[[], object]]:
     }
 
 
+def neutral_calls(package: Any) -> dict[str, Callable[[], object]]:
+    """:func:`one_pose_calls` of ``package`` on the default robot's neutral pose."""
+    robot = package.Robot()
+    feet = np.ascontiguousarray(robot.neutral_feet)
+    angles = np.ascontiguousarray(package.inverse(robot, feet)[0])
+    return one_pose_calls(package, robot, feet, angles, np.tile([1.0, 0.3], (robot.n_legs, 1)))
+
+
 def best_seconds(call: Callable[[], object]) -> float:
     """Best seconds of one call: 5 repeats of 5,000."""
     return min(timeit.repeat(call, number=5000, repeat=5)) / 5000
 
 
 def main(argv: list[str] | None = None) -> None:
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("before", help="the other checkout (its root directory)")
-    parser.add_argument("--rounds", type=int, default=10)
-    args = parser.parse_args(argv)
-    if not 1 <= args.rounds <= 1000:
-        parser.error(f"--rounds must be 1 to 1000, got {args.rounds}")
-    print(f"machine: {machine()}")
+    args = ab_arguments(__doc__.splitlines()[0], 10, argv)
     with tempfile.TemporaryDirectory() as into:
         before = load_other(args.before, into)
-        sides = (one_pose_calls(before), one_pose_calls(pk))
+        sides = (neutral_calls(before), neutral_calls(pk))
         for calls in sides:  # compile (or load) and warm both
             for call in calls.values():
                 call()

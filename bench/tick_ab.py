@@ -33,6 +33,7 @@ import shutil
 import sys
 import tempfile
 import time
+from collections.abc import Callable
 from typing import Any
 
 import numpy as np
@@ -97,17 +98,31 @@ def ik_seconds(calls: int = 2000) -> float:
     return (time.perf_counter() - start) / calls
 
 
-def main(argv: list[str] | None = None) -> None:
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+def ab_arguments(description: str, rounds: int, argv: list[str] | None,
+                 extra: Callable[[argparse.ArgumentParser], None] | None = None,
+                 ) -> argparse.Namespace:
+    """Parse the A/B scripts' options (the other checkout, ``--rounds``) and name the machine.
+
+    ``extra`` adds a script's own options to the parser. Bad options end with
+    the parser's one-line error (status 2).
+    """
+    parser = argparse.ArgumentParser(description=description)
     parser.add_argument("before", help="the other checkout (its root directory)")
-    parser.add_argument("--rounds", type=int, default=20)
-    parser.add_argument("--servo-frame", action="store_true",
-                        help="time the whole tick: planner.step and ServoFrame.update")
+    parser.add_argument("--rounds", type=int, default=rounds)
+    if extra is not None:
+        extra(parser)
     args = parser.parse_args(argv)
-    part = "planner.step + ServoFrame.update" if args.servo_frame else "planner.step"
     if not 1 <= args.rounds <= 1000:
         parser.error(f"--rounds must be 1 to 1000, got {args.rounds}")
     print(f"machine: {machine()}")
+    return args
+
+
+def main(argv: list[str] | None = None) -> None:
+    args = ab_arguments(__doc__.splitlines()[0], 20, argv, lambda parser: parser.add_argument(
+        "--servo-frame", action="store_true",
+        help="time the whole tick: planner.step and ServoFrame.update"))
+    part = "planner.step + ServoFrame.update" if args.servo_frame else "planner.step"
     with tempfile.TemporaryDirectory() as into:
         before = load_other(args.before, into)
         for kind in KINDS:  # compile (or load) both sides first

@@ -16,17 +16,15 @@ Run from the repository root (``BEFORE`` another checkout, e.g. made by
 
 from __future__ import annotations
 
-import argparse
 import tempfile
 import time
 import timeit
 from typing import Any
 
 import numpy as np
-from tick_ab import load_other  # bench/ is on the path of a script run from it
+from tick_ab import ab_arguments, load_other  # bench/ is on the path of a script run from it
 
 import pentapod_kin as pk
-from pentapod_kin.benchmark import machine
 
 
 def one_pose_seconds(package: Any) -> float:
@@ -53,13 +51,7 @@ def batch_seconds(package: Any) -> tuple[float, float]:
 
 
 def main(argv: list[str] | None = None) -> None:
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("before", help="the other checkout (its root directory)")
-    parser.add_argument("--rounds", type=int, default=10)
-    args = parser.parse_args(argv)
-    if not 1 <= args.rounds <= 1000:
-        parser.error(f"--rounds must be 1 to 1000, got {args.rounds}")
-    print(f"machine: {machine()}")
+    args = ab_arguments(__doc__.splitlines()[0], 10, argv)
     with tempfile.TemporaryDirectory() as into:
         before = load_other(args.before, into)
         sides = (before, pk)
