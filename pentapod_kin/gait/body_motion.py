@@ -42,23 +42,25 @@ _Rows = tuple[float, float, float, float, float, float, float, float, float]
 _WAY_SAMPLES = 8
 
 #: :func:`body_kernel`'s float scratch: per leg the held points and landed feet
-#: (3 each), the margins and the due legs' floors (1 each), the margins' hull
-#: scratch (8); then a zero pose step (6) and the settle and step asked (3, 6).
-_FLOATS_PER_LEG = 16
+#: (3 each), the margins and the due legs' floors (1 each); then a zero pose
+#: step (6) and the settle and step asked (3, 6).
+_FLOATS_PER_LEG = 8
 _FLOATS = 15
 #: Its bool scratch per leg: the four swing masks, the kept limits, the hull's others.
 _BOOLS_PER_LEG = 6
 
 
-def body_scratch(n_legs: int) -> tuple[np.ndarray, np.ndarray]:
-    """Return the float and bool scratch of :func:`body_kernel` for ``n_legs`` legs.
+def body_scratch(n_legs: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Return the float, bool and hull scratch of :func:`body_kernel` for ``n_legs`` legs.
 
     Made once by its caller, so the kernel allocates nothing and is compiled
     without Numba's reference counting: then converting its thirty-odd
-    arguments, every tick, takes no reference-counted wrapper per array.
+    arguments, every tick, takes no reference-counted wrapper per array. The
+    hull ``(4, 2 n_legs)`` is the margins' scratch, which
+    :func:`~.swing.swing_tick` takes too.
     """
     return (np.empty(_FLOATS_PER_LEG * n_legs + _FLOATS),
-            np.empty(_BOOLS_PER_LEG * n_legs, dtype=np.bool_))
+            np.empty(_BOOLS_PER_LEG * n_legs, dtype=np.bool_), np.empty((4, 2 * n_legs)))
 
 
 def acceleration_scale(twist: _F, velocity: _F, linear: float, angular: float) -> float:
@@ -232,7 +234,7 @@ def body_kernel(p: _F, pose: _F, twist: _F, settle: _F, offset: _F, step: _F, dt
                 lift_margin: float, lift: float, target_body: _F, swing_body: _F, due: _B,
                 phase: _F, rise: float, target_world: _F, active: _B, com_body: _F,
                 brake: float, bisections: int, new_pose: _F, angles: _F,
-                velocity: _F, floats: _F, bools: _B) -> float:
+                velocity: _F, floats: _F, bools: _B, scratch: _F) -> float:
     """Largest scale in [0, 1] of ``twist`` this tick that keeps every limit.
 
     ``settle`` is the change of body height, roll and pitch asked this tick
@@ -257,16 +259,14 @@ def body_kernel(p: _F, pose: _F, twist: _F, settle: _F, offset: _F, step: _F, dt
     them so).
     Writes the pose reached, the joint angles there and the body velocity
     achieved (the scale times ``twist``). Scale 0 (standing) always works
-    when the previous tick was feasible. ``floats`` and ``bools`` are
-    :func:`body_scratch` of the legs.
+    when the previous tick was feasible. ``floats``, ``bools`` and ``scratch``
+    are :func:`body_scratch` of the legs.
     """
     n = feet.shape[0]
     held_world, landed = floats[:3 * n].reshape((n, 3)), floats[3 * n:6 * n].reshape((n, 3))
     margins, due_floor = floats[6 * n:7 * n], floats[7 * n:8 * n]
-    # the margins' scratch, one for the tick's many margins
-    scratch = floats[8 * n:16 * n].reshape((4, 2 * n))
-    no_step = floats[16 * n:16 * n + 6]
-    asked, asked_step = floats[16 * n + 6:16 * n + 9], floats[16 * n + 9:16 * n + 15]
+    no_step = floats[8 * n:8 * n + 6]
+    asked, asked_step = floats[8 * n + 6:8 * n + 9], floats[8 * n + 9:8 * n + 15]
     masks, others = bools[:4 * n].reshape((4, n)), bools[5 * n:6 * n]
     # the held swing feet and their points, as the swing kernel holds them
     swing_masks(stance, active, phase, rise, feet, target_world, masks, held_world)
@@ -300,9 +300,9 @@ def body_kernel(p: _F, pose: _F, twist: _F, settle: _F, offset: _F, step: _F, dt
                         margins, kept, held, held_world, active, com_body, brake, new_pose,
                         angles, scratch, others)
 
-    _copy(settle, asked)
-    _copy(step, asked_step)
-    if _any_nonzero(asked) or _any_nonzero(asked_step):
+    if _any_nonzero(settle) or _any_nonzero(step):
+        _copy(settle, asked)
+        _copy(step, asked_step)
         if not fits(0.0, floor):
             low, high = 0.0, 1.0
             for _ in range(bisections):

@@ -33,14 +33,15 @@ def level_tick(p: _F, pose: _F, twist: _F, settle: _F, offset: _F, step: _F, dt:
                lift_margin: float, lift: float, target_body: _F, swing_body: _F, due: _B,
                phase: _F, rise: float, target_world: _F, active: _B, com_body: _F,
                brake: float, bisections: int, new_pose: _F, angles: _F, velocity: _F,
-               floats: _F, bools: _B, read_p: _F, start_z: _F, swing_lift: _F, du_max: float,
-               hull: _F) -> tuple[float, float]:
+               floats: _F, bools: _B, hull: _F, read_p: _F, start_z: _F, swing_lift: _F,
+               du_max: float) -> tuple[float, float]:
     """:func:`~.body_motion.body_kernel` then :func:`~.swing.swing_tick`; their results.
 
     The arguments are the body kernel's (``p`` the writeable parameters it
-    takes, its scratch last), then the swing kernel's that it does not take:
-    ``read_p`` (the same parameters read-only), ``start_z``, ``swing_lift``,
-    ``du_max`` and the margin's ``hull`` scratch. Like both kernels it
+    takes, its scratch last: the margins' ``hull``, which the swing kernel
+    takes too), then the swing kernel's that it does not take: ``read_p`` (the
+    same parameters read-only), ``start_z``, ``swing_lift`` and ``du_max``.
+    Like both kernels it
     allocates nothing, so it is compiled without reference counting, which
     makes converting its thirty-odd arguments cheaper.
     The swings move with the body at ``new_pose`` from ``prev`` into
@@ -51,7 +52,7 @@ def level_tick(p: _F, pose: _F, twist: _F, settle: _F, offset: _F, step: _F, dt:
     scale = body_kernel(p, pose, twist, settle, offset, step, dt, feet, contact, prev,
                         max_step, min_margin, lift_margin, lift, target_body, swing_body, due,
                         phase, rise, target_world, active, com_body, brake, bisections,
-                        new_pose, angles, velocity, floats, bools)
+                        new_pose, angles, velocity, floats, bools, hull)
     margin = swing_tick(read_p, new_pose, feet, swing_body, contact, phase, target_body,
                         target_world, start_z, swing_lift, du_max, prev, max_step, np.inf,
                         active, rise, bisections, True, new_pose[0], new_pose[1], angles, hull)

@@ -189,7 +189,7 @@ command_timeout, touchdown_speed : optional
         self._next_angles = np.empty((robot.n_legs, 3))
         # the tick kernels' scratch: made once, so they allocate nothing
         self._body_scratch = body_scratch(robot.n_legs)
-        self._hull = np.empty((4, 2 * robot.n_legs))
+        self._hull = self._body_scratch[2]  # the margins', the swing kernel's too
 
     # ---------------------------------------------------------------- read-only options
 
@@ -368,7 +368,7 @@ command_timeout, touchdown_speed : optional
                 and w.com_body is BODY_ORIGIN):
             # nothing between the two kernels to do: both in one call, the same to the bit
             w.scale, w.margin = self._level_tick.call(*body, w.leg_params, w.start_z,
-                                                      w.swing_lift, self._du_max, self._hull)
+                                                      w.swing_lift, self._du_max)
             w.pose, self._next_pose = self._next_pose, w.pose
             w.angles, self._next_angles = self._next_angles, w.angles
             self.t += self._dt
