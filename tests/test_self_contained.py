@@ -56,14 +56,23 @@ def test_no_file_refers_outside_the_repository():
     assert not found, "references outside the repository:\n" + "\n".join(found)
 
 
-@pytest.mark.parametrize("text", [
+#: One example of each kind, built from pieces as the patterns are; the paths are
+#: made-up ones of no real machine.
+CAUGHT = [
     "see ../" + "sha" + "red/seed/report.txt", "repaired as in DESIGN" + ".md",
-    # filled in at run time, so that this file names no such path or text itself
-    "run /{}/venv/bin/pytest".format("work"), "the {}'s margin".format("issue"),
-    "python " + "sha" + "red/tools/x.py",
-])
+    "notes in /home/" + "alice/robot.txt", "run /opt/ci/venv" + "/bin/pytest",
+    "the " + "issue's margin", "python " + "sha" + "red/tools/x.py",
+]
+
+
+@pytest.mark.parametrize("text", CAUGHT)
 def test_the_scan_catches_each_kind(text):
     assert find_references(text)
+
+
+def test_every_kind_has_an_example():
+    for why, pattern in FORBIDDEN.items():
+        assert any(re.search(pattern, text, re.I) for text in CAUGHT), why
 
 
 @pytest.mark.parametrize("text", [
