@@ -155,15 +155,18 @@ def ray_events(events, x, y, ux, uy, ey, p, q, leg):
 def _next_event(events, t):
     """Smallest of ``events`` beyond ``t`` (inf when none; NaN entries never are).
 
-    Four running minima, so the compares do not wait on each other.
+    Four running minima, so the compares do not wait on each other, each a
+    ``min`` of a select: the chained ``t < e < b`` compiles to branches,
+    which the geometry makes unpredictable (2.2x the time of ten calls,
+    measured on the one-pose exit).
     """
     b0 = b1 = b2 = b3 = math.inf
     for i in range(0, MAX_EVENTS, 4):
         e0, e1, e2, e3 = events[i], events[i + 1], events[i + 2], events[i + 3]
-        b0 = e0 if t < e0 < b0 else b0
-        b1 = e1 if t < e1 < b1 else b1
-        b2 = e2 if t < e2 < b2 else b2
-        b3 = e3 if t < e3 < b3 else b3
+        b0 = min(b0, e0 if t < e0 else math.inf)
+        b1 = min(b1, e1 if t < e1 else math.inf)
+        b2 = min(b2, e2 if t < e2 else math.inf)
+        b3 = min(b3, e3 if t < e3 else math.inf)
     return min(min(b0, b1), min(b2, b3))
 
 
