@@ -25,6 +25,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
+from ._core._exit_lanes import pack_lane_table
 from ._core._params import pack_boundary_params, pack_params
 from ._robot_defaults import (
     DEFAULT_SERVO,
@@ -150,7 +151,7 @@ class Robot:
     ...     mount_angles=[0.5, 1.57, 2.6, 3.7, 4.71, 5.8])
     """
 
-    __slots__ = (*_FIELDS, "_params", "_boundary_params")
+    __slots__ = (*_FIELDS, "_params", "_boundary_params", "_lane_table")
 
     # The fields, set once in __init__ (the instance is frozen); arrays are read-only float64.
     n_legs: int
@@ -168,6 +169,7 @@ class Robot:
     neutral_feet: NDArray[np.float64]
     _params: NDArray[np.float64]
     _boundary_params: NDArray[np.float64]
+    _lane_table: NDArray[np.float64]
 
     def __init__(
         self,
@@ -263,6 +265,7 @@ class Robot:
             self.joint_limits)))
         set_(self, "_boundary_params", _readonly(pack_boundary_params(
             self.femur, self.tibia, self.joint_limits)))
+        set_(self, "_lane_table", _readonly(pack_lane_table(self._params, self._boundary_params)))
 
     def __setattr__(self, name: str, value: Any) -> None:
         raise AttributeError(f"Robot is frozen; cannot set {name!r} (use Robot.replace)")

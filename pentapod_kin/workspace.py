@@ -23,7 +23,7 @@ from numpy.typing import ArrayLike, NDArray
 from ._arrays import as_leg_batch, check_robot, is_pose_pair
 from ._core._boundary import solve_foot
 from ._core._config import JIT
-from ._core._exit import MAX_EVENTS, exit_distance_kernel, exit_distance_pose_kernel
+from ._core._exit_lanes import LANES_SCRATCH, exit_distance_kernel, exit_distance_pose_kernel
 from ._core._frames import rotation_rows, to_body
 from ._core._params import PARAM_A, PARAM_B, PARAM_C, PARAM_HIP_X, PARAM_HIP_Y, PARAM_HIP_Z
 from ._core._pose import entry_point
@@ -36,9 +36,9 @@ __all__ = ["boundary_distance", "pose_limits"]
 
 _exit_distance_pose = entry_point(exit_distance_pose_kernel)  # types checked by the caller
 
-#: The one-pose kernel's scratch for a ray's crossings, one for every call:
-#: the kernel holds the GIL (``POSE_JIT``), so no two calls ever use it at once.
-_POSE_EVENTS = np.empty(MAX_EVENTS)
+#: The one-pose kernel's scratch for its rays, one for every call: the kernel
+#: holds the GIL (``POSE_JIT``), so no two calls ever use it at once.
+_POSE_LANES = np.empty(LANES_SCRATCH)
 
 #: How far inside the boundary a distance lands, metres (the contract is 1e-6);
 #: also where the bisections of :func:`pose_limits` stop.
@@ -92,8 +92,8 @@ def boundary_distance(robot: Robot, feet: ArrayLike, directions: ArrayLike) -> n
     if is_pose_pair(feet, directions, robot):
         # one pose, as kinematics.inverse: the kernel checks the shapes
         out = np.empty(len(feet))
-        if _exit_distance_pose(feet, directions, robot._params, robot._boundary_params, out,
-                               TOLERANCE, _POSE_EVENTS):
+        if _exit_distance_pose(feet, directions, robot._params, robot._boundary_params,
+                               robot._lane_table, out, TOLERANCE, _POSE_LANES):
             return out
     check_robot(robot)
     n = robot.n_legs
@@ -109,7 +109,8 @@ def boundary_distance(robot: Robot, feet: ArrayLike, directions: ArrayLike) -> n
     u = np.ascontiguousarray(np.broadcast_to(u, (*batch, n, 2)), dtype=np.float64)
     out = np.empty((*batch, n))
     exit_distance_kernel(f.reshape(-1, n, 3), u.reshape(-1, n, 2), robot._params,
-                         robot._boundary_params, TOLERANCE, out.reshape(-1, n))
+                         robot._boundary_params, robot._lane_table, TOLERANCE,
+                         out.reshape(-1, n))
     return out
 
 

@@ -15,7 +15,7 @@ from hypothesis import strategies as st
 from numba import njit
 
 import pentapod_kin as pk
-from pentapod_kin._core._inside import _limits_by_sign, leg_inside
+from pentapod_kin._core._inside import _limits_by_sign, inside_constants, leg_inside
 from pentapod_kin._core._leg import ik_constants, leg_geometry, solve_leg
 from pentapod_kin._core._params import BOUNDARY_QUICK
 
@@ -32,7 +32,8 @@ def _both(feet, legs, p, q):
         quick[i] = leg_inside(px, py, pz, k, q, leg)
         solved[i] = solve_leg(px, py, pz, k)[3]
         x, y, sin_both, cos_alpha, re, im, guess, reach = leg_geometry(px, py, pz, k)
-        out, unsure = _limits_by_sign(x, y, sin_both, cos_alpha, re, im, guess, k, q, leg)
+        out, unsure = _limits_by_sign(x, y, sin_both, cos_alpha, re, im, guess, k,
+                                      inside_constants(q, leg))
         by_sign[i] = not reach or out or not unsure  # decided without an atan2
     return quick, solved, by_sign
 

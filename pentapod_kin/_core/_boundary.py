@@ -10,7 +10,8 @@ of the workspace narrower than ``step`` along the ray can be stepped over.
 :mod:`._exit`'s closed forms for the robot's own parameters (the same answer
 within ``tol``, nothing stepped over, and several times fewer solves), this
 march for a posed body, whose ray changes depth and has no closed form.
-:func:`pentapod_kin.workspace.boundary_distance` uses :mod:`._exit`.
+:func:`pentapod_kin.workspace.boundary_distance` uses :mod:`._exit` too, the rays of a
+pose side by side (:mod:`._exit_lanes`).
 """
 
 import math

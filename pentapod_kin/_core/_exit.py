@@ -35,10 +35,9 @@ changes depth, whose crossings have no such closed form.
 
 import math
 
-import numpy as np
-from numba import njit, types
+from numba import njit
 
-from ._config import JIT, LEAF_JIT, POSE_JIT
+from ._config import JIT, LEAF_JIT
 from ._inside import leg_inside
 from ._leg import ik_constants
 from ._params import (
@@ -48,13 +47,7 @@ from ._params import (
     BOUNDARY_REACH,
     PARAM_A,
     PARAM_C,
-    PARAM_COS,
-    PARAM_HIP_X,
-    PARAM_HIP_Y,
-    PARAM_HIP_Z,
-    PARAM_SIN,
 )
-from ._pose import pose_signatures
 
 #: Crossings of one ray with the boundary curves: 2 radii for each of six
 #: circles and for ``E_x = 0`` one (two points each), three half-lines; and
@@ -80,94 +73,137 @@ def _root(x):
 
 
 @njit(inline="always", **JIT)
-def _radius(events, i, radius, along, h2):
-    """Write the points of the ray ``h + t u`` at ``radius`` from the hip at ``events[i:i+2]``.
+def _radius(events, at, step, radius, along, h2):
+    """Write the points of the ray ``h + t u`` at ``radius`` from the hip at slots 0 and 1.
 
-    NaN where there are none (``radius`` negative or out of the ray's reach):
-    :func:`_next_event` skips them, so no branch depends on the geometry.
+    Slot ``k`` of ``events`` is ``events[at + k * step]`` (see
+    :func:`ray_events`). NaN where there are none (``radius`` negative or out
+    of the ray's reach): :func:`_next_event` skips them, so no branch depends
+    on the geometry.
     """
     disc = along * along - h2 + radius * radius
     root = _root(disc if radius >= 0.0 else math.nan)
-    events[i] = -along - root
-    events[i + 1] = -along + root
+    events[at] = -along - root
+    events[at + step] = -along + root
 
 
 @njit(inline="always", **JIT)
-def _circle(events, i, radius, ey, a, along, h2):
-    """Write the ray's points on ``|E| = radius`` at ``events[i:i+4]``."""
+def _circle(events, at, step, radius, ey, a, along, h2):
+    """Write the ray's points on ``|E| = radius`` at slots 0 to 3."""
     w = _root(radius * radius - ey * ey)  # NaN when the circle misses the depth
-    _radius(events, i, a - w, along, h2)
-    _radius(events, i + 2, a + w, along, h2)
+    _radius(events, at, step, a - w, along, h2)
+    _radius(events, at + 2 * step, step, a + w, along, h2)
 
 
 @njit(inline="always", **JIT)
-def _knee_circle(events, i, kx, ky, c, ey, a, along, h2):
-    """Write the ray's points on ``|E - K| = C`` with the knee at ``K`` at ``events[i:i+4]``.
+def _knee_circle(events, at, step, kx, ky, c, ey, a, along, h2):
+    """Write the ray's points on ``|E - K| = C`` with the knee at ``K`` at slots 0 to 3.
 
     Only where the solve folds the knee that way: the knee above the line
     from the femur joint to the foot, ``E x K <= 0``; the others (another
     femur angle for the same foot) are NaN.
     """
     w = _root(c * c - (ey - ky) * (ey - ky))
-    for j, ex in ((0, kx - w), (2, kx + w)):
-        up = ex * ky - ey * kx <= _FOLD_SLACK
-        _radius(events, i + j, a + ex if up else math.nan, along, h2)
+    _fold_radius(events, at, step, kx - w, kx, ky, ey, a, along, h2)
+    _fold_radius(events, at + 2 * step, step, kx + w, kx, ky, ey, a, along, h2)
 
 
 @njit(inline="always", **JIT)
-def _line(events, i, s, c, x, y, ux, uy):
+def _fold_radius(events, at, step, ex, kx, ky, ey, a, along, h2):
+    """:func:`_radius` of ``a + ex`` where the knee folds the solve's way, else NaN."""
+    up = ex * ky - ey * kx <= _FOLD_SLACK
+    _radius(events, at, step, a + ex if up else math.nan, along, h2)
+
+
+@njit(inline="always", **JIT)
+def _line(events, at, s, c, x, y, ux, uy):
     """Write where the ray crosses the half-line from the hip at coxa angle ``atan2(s, c)``.
 
     NaN where it does not (parallel, or on the opposite half-line).
     """
     t = (y * s - x * c) / (ux * c - uy * s)
     on = (x + t * ux) * s + (y + t * uy) * c >= 0.0
-    events[i] = t if on else math.nan
+    events[at] = t if on else math.nan
 
 
-@njit(**JIT)
-def ray_events(events, x, y, ux, uy, ey, p, q, leg):
-    """Fill ``events`` (:data:`MAX_EVENTS`) with the ray's crossings of every boundary curve.
-
-    ``(x, y)`` is the foot and ``(ux, uy)`` the unit direction in the leg
-    frame (hip at the origin), ``ey`` the depth below the hip; ``q`` is the
-    robot's boundary table (:func:`._params.pack_boundary_params`). Entries
-    with no crossing are NaN.
-    """
-    a, c = p[leg, PARAM_A], p[leg, PARAM_C]
-    along = x * ux + y * uy
-    h2 = x * x + y * y
-    _circle(events, 0, q[leg, BOUNDARY_REACH], ey, a, along, h2)
-    _circle(events, 4, q[leg, BOUNDARY_REACH + 1], ey, a, along, h2)
-    for i in range(2):
-        _circle(events, 8 + 4 * i, q[leg, BOUNDARY_KNEE_REACH + i], ey, a, along, h2)
-        knee = BOUNDARY_KNEES + 2 * i
-        _knee_circle(events, 16 + 4 * i, q[leg, knee], q[leg, knee + 1], c, ey, a, along, h2)
-        coxa = BOUNDARY_COXA + 2 * i
-        _line(events, 26 + i, q[leg, coxa], q[leg, coxa + 1], x, y, ux, uy)
-    # phi jumps where E_x changes sign only above the femur joint
-    _radius(events, 24, a if ey <= 0.0 else math.nan, along, h2)
-    _line(events, 28, _SIN_PI, -1.0, x, y, ux, uy)
-    events[29] = events[30] = events[31] = math.nan
+#: How many numbers :func:`ray_constants` gives for a leg.
+N_RAY_CONSTANTS = 14
 
 
 @njit(inline="always", **JIT)
-def _next_event(events, t):
-    """Smallest of ``events`` beyond ``t`` (inf when none; NaN entries never are).
+def ray_constants(p, q, leg):
+    """Return the leg's constants that :func:`ray_events` takes (:data:`N_RAY_CONSTANTS`).
 
-    Four running minima, so the compares do not wait on each other, each a
-    ``min`` of a select: the chained ``t < e < b`` compiles to branches,
-    which the geometry makes unpredictable (2.2x the time of ten calls,
-    measured on the one-pose exit).
+    ``A`` and ``C``, the two reach and the two knee-reach radii, the two
+    knees of the femur limits, the sine and cosine of the two coxa limits;
+    ``q`` is the robot's boundary table (:func:`._params.pack_boundary_params`).
     """
-    b0 = b1 = b2 = b3 = math.inf
-    for i in range(0, MAX_EVENTS, 4):
-        e0, e1, e2, e3 = events[i], events[i + 1], events[i + 2], events[i + 3]
-        b0 = min(b0, e0 if t < e0 else math.inf)
-        b1 = min(b1, e1 if t < e1 else math.inf)
-        b2 = min(b2, e2 if t < e2 else math.inf)
-        b3 = min(b3, e3 if t < e3 else math.inf)
-    return min(min(b0, b1), min(b2, b3))
+    return (p[leg, PARAM_A], p[leg, PARAM_C],
+            q[leg, BOUNDARY_REACH], q[leg, BOUNDARY_REACH + 1],
+            q[leg, BOUNDARY_KNEE_REACH], q[leg, BOUNDARY_KNEE_REACH + 1],
+            q[leg, BOUNDARY_KNEES], q[leg, BOUNDARY_KNEES + 1],
+            q[leg, BOUNDARY_KNEES + 2], q[leg, BOUNDARY_KNEES + 3],
+            q[leg, BOUNDARY_COXA], q[leg, BOUNDARY_COXA + 1],
+            q[leg, BOUNDARY_COXA + 2], q[leg, BOUNDARY_COXA + 3])
+
+
+@njit(inline="always", **JIT)
+def ray_events(events, at, step, x, y, ux, uy, ey, k):
+    """Fill the :data:`MAX_EVENTS` slots of one ray with its crossings of every boundary curve.
+
+    Slot ``i`` is ``events[at + i * step]``: ``step`` 1 for one ray's own
+    scratch, ``RAY_LANES`` for rays side by side (:mod:`._exit_lanes`).
+    ``(x, y)`` is the foot and ``(ux, uy)`` the unit direction in the leg
+    frame (hip at the origin), ``ey`` the depth below the hip, ``k`` the
+    leg's :func:`ray_constants`. Slots with no crossing are NaN. No loops:
+    a loop over rays of this vectorises only without.
+    """
+    a, c = k[0], k[1]
+    along = x * ux + y * uy
+    h2 = x * x + y * y
+    _circle(events, at, step, k[2], ey, a, along, h2)
+    _circle(events, at + 4 * step, step, k[3], ey, a, along, h2)
+    _circle(events, at + 8 * step, step, k[4], ey, a, along, h2)
+    _circle(events, at + 12 * step, step, k[5], ey, a, along, h2)
+    _knee_circle(events, at + 16 * step, step, k[6], k[7], c, ey, a, along, h2)
+    _knee_circle(events, at + 20 * step, step, k[8], k[9], c, ey, a, along, h2)
+    # phi jumps where E_x changes sign only above the femur joint
+    _radius(events, at + 24 * step, step, a if ey <= 0.0 else math.nan, along, h2)
+    _line(events, at + 26 * step, k[10], k[11], x, y, ux, uy)
+    _line(events, at + 27 * step, k[12], k[13], x, y, ux, uy)
+    _line(events, at + 28 * step, _SIN_PI, -1.0, x, y, ux, uy)
+    events[at + 29 * step] = events[at + 30 * step] = events[at + 31 * step] = math.nan
+
+
+@njit(inline="always", **JIT)
+def _next_event(events, at, step, t):
+    """Smallest of the ray's slots (``events[at + i * step]``) beyond ``t``: inf when none.
+
+    NaN slots never are. Four running minima, so the compares do not wait
+    on each other, each a ``min`` of a select: the chained ``t < e < b``
+    compiles to branches, which the geometry makes unpredictable (2.2x the
+    time of ten calls, measured on the one-pose exit). Written out, four
+    slots at a time, with no loop: a loop over rays of it then vectorises.
+    """
+    b = (math.inf, math.inf, math.inf, math.inf)
+    b = _min_beyond(events, at, step, t, b)
+    b = _min_beyond(events, at + 4 * step, step, t, b)
+    b = _min_beyond(events, at + 8 * step, step, t, b)
+    b = _min_beyond(events, at + 12 * step, step, t, b)
+    b = _min_beyond(events, at + 16 * step, step, t, b)
+    b = _min_beyond(events, at + 20 * step, step, t, b)
+    b = _min_beyond(events, at + 24 * step, step, t, b)
+    b = _min_beyond(events, at + 28 * step, step, t, b)  # MAX_EVENTS = 32 slots
+    return min(min(b[0], b[1]), min(b[2], b[3]))
+
+
+@njit(inline="always", **JIT)
+def _min_beyond(events, at, step, t, b):
+    """Return the four running minima ``b`` of :func:`_next_event` after four more slots."""
+    e0, e1 = events[at], events[at + step]
+    e2, e3 = events[at + 2 * step], events[at + 3 * step]
+    return (min(b[0], e0 if t < e0 else math.inf), min(b[1], e1 if t < e1 else math.inf),
+            min(b[2], e2 if t < e2 else math.inf), min(b[3], e3 if t < e3 else math.inf))
 
 
 @njit(**LEAF_JIT)
@@ -197,7 +233,7 @@ def _bisect(px, py, pz, ux, uy, inside, outside, p, q, leg, tol):
 
 
 @njit(**LEAF_JIT)
-def _exit_beyond(px, py, pz, ux, uy, p, q, leg, tol, events, t, last_in):
+def _exit_beyond(px, py, pz, ux, uy, p, q, leg, tol, events, at, step, t, last_in):
     """Go on with the search of :func:`exit_distance` from the crossing ``t``.
 
     The gap before ``t`` is inside, ``last_in`` its midpoint. One gap at a
@@ -205,7 +241,7 @@ def _exit_beyond(px, py, pz, ux, uy, p, q, leg, tol, events, t, last_in):
     before ``t``, solved together.
     """
     while True:
-        after = _next_event(events, t)
+        after = _next_event(events, at, step, t)
         if after == math.inf:  # past every boundary: cannot be inside, but stop
             return t
         mid = 0.5 * (t + after)
@@ -220,6 +256,91 @@ def _exit_beyond(px, py, pz, ux, uy, p, q, leg, tol, events, t, last_in):
     return _bisect(px, py, pz, ux, uy, last_in, inside, p, q, leg, tol)
 
 
+@njit(inline="always", **JIT)
+def test_points(first, second, tol):
+    """Where the search tests first: the answer before ``first``, and past it.
+
+    The answer ``tol`` inside the first crossing (no nearer the foot than the
+    first gap's midpoint), and the midpoint of the second gap.
+    """
+    return max(first - tol, 0.5 * first), 0.5 * (first + second)
+
+
+@njit(inline="always", **JIT)
+def _exit_along(px, py, pz, ux, uy, p, q, leg, tol, events, at, step):
+    """Search the unit ray ``(ux, uy)`` as :func:`exit_distance` does, its slots filled."""
+    first = _next_event(events, at, step, 0.0)
+    if ends_at_foot(px, py, pz, ux, uy, p, q, leg, first):
+        return 0.0
+    second = _next_event(events, at, step, first)
+    inside, after = test_points(first, second, tol)
+    answer_in, next_in = _inside_both(px, py, pz, ux, uy, inside, after, p, q, leg)
+    return exit_decided(px, py, pz, ux, uy, p, q, leg, tol, events, at, step, first, second,
+                        answer_in, next_in)
+
+
+@njit(inline="always", **JIT)
+def ends_at_foot(px, py, pz, ux, uy, p, q, leg, first):
+    """Whether the search's answer is 0 from the first crossing alone.
+
+    The gap before the first crossing holds the foot itself, unless the
+    crossing is so near that rounding could have put it on the wrong side:
+    then the foot is solved. Past every boundary (no crossing) it cannot be
+    inside, but the search stops.
+    """
+    return (first < _NEAR and not _inside(px, py, pz, ux, uy, 0.0, p, q, leg)) or first == math.inf
+
+
+@njit(inline="always", **JIT)
+def exit_decided(px, py, pz, ux, uy, p, q, leg, tol, events, at, step, first, second,
+                 answer_in, next_in):
+    """Return the search's answer past :func:`ends_at_foot`, given its crossings and tests.
+
+    ``answer_in`` and ``next_in``: whether the foot is inside at the two
+    :func:`test_points`. Most rays leave at their first crossing, so the
+    second gap and the answer before the first crossing are solved together,
+    not one gap after the other, and the answer, being in the first gap,
+    stands for it: the decisions are those of a gap-by-gap search wherever
+    the ``ok`` of each gap is one (which the crossings are there to make so).
+    """
+    mid = 0.5 * first
+    inside, after = test_points(first, second, tol)
+    # the answer is in the first gap, whose ok is the foot's: only where it is
+    # outside is the gap's midpoint solved, to tell a foot outside (0) from a
+    # boundary that rounding put before the answer (a bisection)
+    if not (answer_in or _inside(px, py, pz, ux, uy, mid, p, q, leg)):
+        return 0.0
+    if second == math.inf:
+        return first
+    if next_in:
+        return _exit_beyond(px, py, pz, ux, uy, p, q, leg, tol, events, at, step, second, after)
+    if answer_in:
+        return inside
+    return _bisect(px, py, pz, ux, uy, mid, inside, p, q, leg, tol)
+
+
+@njit(inline="always", **JIT)
+def ray_frame(px, py, pz, dx, dy, k):
+    """Return the ray in the leg's frame: ``fit, ux, uy, x, y, leg_ux, leg_uy, ey``.
+
+    ``k`` is the leg's :func:`._leg.ik_constants` (its hip and mount angle
+    come first). ``ux, uy`` is the unit direction in the body frame,
+    ``(x, y)`` the foot and ``(leg_ux, leg_uy)`` the direction in the leg
+    frame (hip at the origin, as :func:`._leg.solve_leg_reach`), ``ey`` the
+    depth below the hip. Not ``fit`` (the rest are then not numbers to read):
+    a zero or non-finite direction, or a non-finite foot, whose distance is
+    NaN. No branch: a loop over rays of it vectorises.
+    """
+    norm = math.sqrt(dx * dx + dy * dy)
+    fit = ((norm > 0.0) & (norm < math.inf) & math.isfinite(px) & math.isfinite(py)
+           & math.isfinite(pz))
+    ux, uy = dx / norm, dy / norm
+    hx, hy, hz, cg, sg = k[0], k[1], k[2], k[3], k[4]
+    x = cg * (px - hx) + sg * (py - hy)
+    y = cg * (py - hy) - sg * (px - hx)
+    return fit, ux, uy, x, y, cg * ux + sg * uy, cg * uy - sg * ux, hz - pz
+
+
 @njit(**LEAF_JIT)
 def exit_distance(px, py, pz, dx, dy, p, q, leg, tol, events):
     """How far the foot ``(px, py, pz)`` moves along ``(dx, dy)`` inside the workspace.
@@ -229,17 +350,13 @@ def exit_distance(px, py, pz, dx, dy, p, q, leg, tol, events):
     within ``tol`` inside the boundary), with no part of the workspace
     stepped over. ``q`` is the robot's boundary table, ``events`` scratch of
     :data:`MAX_EVENTS` floats.
-
-    Most rays leave at their first crossing, so the second gap and the
-    answer before the first crossing are solved together, not one gap after
-    the other, and the answer, being in the first gap, stands for it: the
-    decisions are those of a gap-by-gap search wherever the ``ok`` of each
-    gap is one (which the crossings are there to make so).
     """
-    fit, ux, uy = _ray_events(px, py, pz, dx, dy, p, q, leg, events)
+    fit, ux, uy, x, y, leg_ux, leg_uy, ey = ray_frame(px, py, pz, dx, dy,
+                                                       ik_constants(p, leg))
     if not fit:
         return math.nan
-    return _exit_along(px, py, pz, ux, uy, p, q, leg, tol, events)
+    ray_events(events, 0, 1, x, y, leg_ux, leg_uy, ey, ray_constants(p, q, leg))
+    return _exit_along(px, py, pz, ux, uy, p, q, leg, tol, events, 0, 1)
 
 
 @njit(**LEAF_JIT)
@@ -254,90 +371,12 @@ def exit_distances_both_ways(px, py, pz, dx, dy, p, q, leg, tol, events, reverse
     search runs on ``reverse`` (scratch of :data:`MAX_EVENTS`) = ``-events``
     with the direction negated, and returns what its own call would.
     """
-    fit, ux, uy = _ray_events(px, py, pz, dx, dy, p, q, leg, events)
+    fit, ux, uy, x, y, leg_ux, leg_uy, ey = ray_frame(px, py, pz, dx, dy,
+                                                       ik_constants(p, leg))
     if not fit:
         return math.nan, math.nan
+    ray_events(events, 0, 1, x, y, leg_ux, leg_uy, ey, ray_constants(p, q, leg))
     for i in range(MAX_EVENTS):
         reverse[i] = -events[i]
-    return (_exit_along(px, py, pz, ux, uy, p, q, leg, tol, events),
-            _exit_along(px, py, pz, -ux, -uy, p, q, leg, tol, reverse))
-
-
-@njit(inline="always", **JIT)
-def _ray_events(px, py, pz, dx, dy, p, q, leg, events):
-    """Fill ``events`` for the foot and the direction (any length); return ``fit, ux, uy``.
-
-    ``ux, uy`` is the unit direction; not ``fit`` (nothing written): a zero
-    or non-finite direction, or a non-finite foot (the distance is NaN).
-    """
-    norm = math.sqrt(dx * dx + dy * dy)
-    if not (norm > 0.0 and norm < math.inf):
-        return False, 0.0, 0.0
-    if not (math.isfinite(px) and math.isfinite(py) and math.isfinite(pz)):
-        return False, 0.0, 0.0
-    ux, uy = dx / norm, dy / norm
-    hx, hy, hz = p[leg, PARAM_HIP_X], p[leg, PARAM_HIP_Y], p[leg, PARAM_HIP_Z]
-    cg, sg = p[leg, PARAM_COS], p[leg, PARAM_SIN]
-    x = cg * (px - hx) + sg * (py - hy)  # leg frame, as solve_leg_reach
-    y = cg * (py - hy) - sg * (px - hx)
-    ray_events(events, x, y, cg * ux + sg * uy, cg * uy - sg * ux, hz - pz, p, q, leg)
-    return True, ux, uy
-
-
-@njit(inline="always", **JIT)
-def _exit_along(px, py, pz, ux, uy, p, q, leg, tol, events):
-    """Search the unit ray ``(ux, uy)`` as :func:`exit_distance` does, its ``events`` filled."""
-    first = _next_event(events, 0.0)
-    # the gap before the first crossing holds the foot itself, unless the
-    # crossing is so near that rounding could have put it on the wrong side
-    if first < _NEAR and not _inside(px, py, pz, ux, uy, 0.0, p, q, leg):
-        return 0.0
-    if first == math.inf:  # past every boundary: cannot be inside, but stop
-        return 0.0
-    second = _next_event(events, first)
-    mid, after = 0.5 * first, 0.5 * (first + second)
-    inside = max(first - tol, mid)
-    answer_in, next_in = _inside_both(px, py, pz, ux, uy, inside, after, p, q, leg)
-    # the answer is in the first gap, whose ok is the foot's: only where it is
-    # outside is the gap's midpoint solved, to tell a foot outside (0) from a
-    # boundary that rounding put before the answer (a bisection)
-    if not (answer_in or _inside(px, py, pz, ux, uy, mid, p, q, leg)):
-        return 0.0
-    if second == math.inf:
-        return first
-    if next_in:
-        return _exit_beyond(px, py, pz, ux, uy, p, q, leg, tol, events, second, after)
-    if answer_in:
-        return inside
-    return _bisect(px, py, pz, ux, uy, mid, inside, p, q, leg, tol)
-
-
-@njit(**JIT)
-def exit_distance_kernel(feet, directions, p, q, tol, out):
-    """Distances ``(M, n)`` for feet ``(M, n, 3)`` and directions ``(M, n, 2)``."""
-    events = np.empty(MAX_EVENTS)
-    for k in range(feet.shape[0]):
-        for leg in range(feet.shape[1]):
-            out[k, leg] = exit_distance(feet[k, leg, 0], feet[k, leg, 1], feet[k, leg, 2],
-                                        directions[k, leg, 0], directions[k, leg, 1], p, q,
-                                        leg, tol, events)
-
-
-@njit(pose_signatures(2, types.Array(types.float64, 1, "A"), types.float64,
-                      types.Array(types.float64, 1, "C"), tables=2), **POSE_JIT)
-def exit_distance_pose_kernel(feet, directions, p, q, out, tol, events):
-    """:func:`exit_distance_kernel` for one pose: feet ``(n, 3)``, directions ``(n, 2)``.
-
-    Compiled as the kernels of :mod:`._pose` (any strides; anything else is a
-    TypeError), allocating nothing: ``events`` is the crossings' scratch, at
-    least :data:`MAX_EVENTS` floats. Returns False, writing nothing, unless
-    the shapes fit the robot and the scratch is long enough.
-    """
-    n = p.shape[0]
-    if not (feet.shape[0] == n and feet.shape[1] == 3 and directions.shape[0] == n
-            and directions.shape[1] == 2 and out.shape[0] == n and events.size >= MAX_EVENTS):
-        return False
-    for leg in range(n):
-        out[leg] = exit_distance(feet[leg, 0], feet[leg, 1], feet[leg, 2], directions[leg, 0],
-                                 directions[leg, 1], p, q, leg, tol, events)
-    return True
+    return (_exit_along(px, py, pz, ux, uy, p, q, leg, tol, events, 0, 1),
+            _exit_along(px, py, pz, -ux, -uy, p, q, leg, tol, reverse, 0, 1))

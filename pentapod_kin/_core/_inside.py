@@ -87,33 +87,68 @@ def _sum_at_least(re, im, lim, lim_sin, lim_cos, guess, norm):
 
 
 @njit(inline="always", **JIT)
-def _limits_by_sign(x, y, sin_both, cos_alpha, re, im, guess, k, q, leg):
+def _limits_by_sign(x, y, sin_both, cos_alpha, re, im, guess, k, limits):
     """Whether the three angles are surely out of their limits, and whether unsure.
 
     Surely out as soon as one comparison surely fails: the solve's ``ok`` is
-    their conjunction.
+    their conjunction. ``limits`` is :func:`inside_constants`.
     """
     th_lo, th_hi, _, _, al_lo, al_hi = k[12:]
-    c, a, u = BOUNDARY_COXA, BOUNDARY_ALPHA, BOUNDARY_SUM
+    c, a, u = 0, 4, 8  # where inside_constants puts the coxa, alpha and sum limits
     norm = abs(x) + abs(y)
-    th_lo_in, th_lo_unsure = _at_least(x, y, q[leg, c], q[leg, c + 1], th_lo >= 0.0, norm)
-    th_hi_out, th_hi_unsure = _at_least(x, y, q[leg, c + 2], q[leg, c + 3], th_hi >= 0.0, norm)
+    th_lo_in, th_lo_unsure = _at_least(x, y, limits[c], limits[c + 1], th_lo >= 0.0, norm)
+    th_hi_out, th_hi_unsure = _at_least(x, y, limits[c + 2], limits[c + 3], th_hi >= 0.0,
+                                        norm)
     norm = sin_both + abs(cos_alpha)
-    al_lo_in, al_lo_unsure = _at_least(sin_both, cos_alpha, q[leg, a], q[leg, a + 1],
+    al_lo_in, al_lo_unsure = _at_least(sin_both, cos_alpha, limits[a], limits[a + 1],
                                        al_lo >= 0.0, norm)
-    al_hi_out, al_hi_unsure = _at_least(sin_both, cos_alpha, q[leg, a + 2], q[leg, a + 3],
+    al_hi_out, al_hi_unsure = _at_least(sin_both, cos_alpha, limits[a + 2], limits[a + 3],
                                         al_hi >= 0.0, norm)
     norm = abs(re) + abs(im)
-    sum_lo_in, sum_lo_unsure = _sum_at_least(re, im, q[leg, u], q[leg, u + 1], q[leg, u + 2],
+    sum_lo_in, sum_lo_unsure = _sum_at_least(re, im, limits[u], limits[u + 1], limits[u + 2],
                                              guess, norm)
-    sum_hi_out, sum_hi_unsure = _sum_at_least(re, im, q[leg, u + 3], q[leg, u + 4],
-                                              q[leg, u + 5], guess, norm)
+    sum_hi_out, sum_hi_unsure = _sum_at_least(re, im, limits[u + 3], limits[u + 4],
+                                              limits[u + 5], guess, norm)
     out = (((not th_lo_in) & (not th_lo_unsure)) | (th_hi_out & (not th_hi_unsure))
            | ((not al_lo_in) & (not al_lo_unsure)) | (al_hi_out & (not al_hi_unsure))
            | ((not sum_lo_in) & (not sum_lo_unsure)) | (sum_hi_out & (not sum_hi_unsure)))
     unsure = (th_lo_unsure | th_hi_unsure | al_lo_unsure | al_hi_unsure | sum_lo_unsure
               | sum_hi_unsure)
     return out, unsure
+
+
+#: How many numbers :func:`inside_constants` gives for a leg.
+N_INSIDE_CONSTANTS = 15
+
+
+@njit(inline="always", **JIT)
+def inside_constants(q, leg):
+    """Return the leg's boundary-table entries that :func:`inside_by_sign` reads, a tuple.
+
+    The sines and cosines of the theta and alpha limits, the ``c + e``
+    limits with their sines and cosines, and whether signs may decide (1.0).
+    """
+    c, a, u = BOUNDARY_COXA, BOUNDARY_ALPHA, BOUNDARY_SUM
+    return (q[leg, c], q[leg, c + 1], q[leg, c + 2], q[leg, c + 3],
+            q[leg, a], q[leg, a + 1], q[leg, a + 2], q[leg, a + 3],
+            q[leg, u], q[leg, u + 1], q[leg, u + 2], q[leg, u + 3], q[leg, u + 4],
+            q[leg, u + 5], q[leg, BOUNDARY_QUICK])
+
+
+@njit(inline="always", **JIT)
+def inside_by_sign(px, py, pz, k, limits):
+    """Return ``decided, inside``: the ``ok`` of :func:`leg_inside` where signs decide it.
+
+    ``k`` is :func:`._leg.ik_constants`, ``limits`` :func:`inside_constants`.
+    Decided for a foot surely out of reach or of a limit, or surely inside;
+    otherwise (a limit too near, or a leg whose limits signs cannot read)
+    :func:`leg_inside` solves the angles. Arithmetic and selects alone, so a
+    loop over feet of it vectorises (:mod:`._exit_lanes`).
+    """
+    x, y, sin_both, cos_alpha, re, im, guess, reach = leg_geometry(px, py, pz, k)
+    out, unsure = _limits_by_sign(x, y, sin_both, cos_alpha, re, im, guess, k, limits)
+    quick = limits[14] != 0.0
+    return (not reach) | (quick & (out | (not unsure))), reach & (not out)
 
 
 @njit(inline="always", **JIT)
@@ -124,13 +159,15 @@ def leg_inside(px, py, pz, k, q, leg):
     boundary table. The ``atan2`` are taken only where a limit is too near
     to read off signs (see the module's notes).
     """
+    decided, inside = inside_by_sign(px, py, pz, k, inside_constants(q, leg))
+    # one branch, taken rarely
+    return inside if decided else solve_inside(px, py, pz, k)
+
+
+@njit(inline="always", **JIT)
+def solve_inside(px, py, pz, k):
+    """Return the ``ok`` of :func:`._leg.solve_leg`, its three ``atan2`` taken."""
     x, y, sin_both, cos_alpha, re, im, guess, reach = leg_geometry(px, py, pz, k)
-    out, unsure = _limits_by_sign(x, y, sin_both, cos_alpha, re, im, guess, k, q, leg)
-    quick = q[leg, BOUNDARY_QUICK] != 0.0
-    # one branch, taken rarely: a foot surely out of reach or of a limit, or
-    # surely inside, is decided here
-    if (not reach) | (quick & (out | (not unsure))):
-        return reach & (not out)
     theta = atan2_with(x, y, ATAN2_CONSTANTS)
     return solve_leg_angles(theta, sin_both, cos_alpha, re, im, guess, reach, k,
                             ATAN2_CONSTANTS)[3]

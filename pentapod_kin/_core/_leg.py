@@ -29,6 +29,10 @@ _3PI_2 = 1.5 * math.pi
 _2PI = 2.0 * math.pi
 
 
+#: How many numbers :func:`ik_constants` gives for a leg.
+N_IK_CONSTANTS = 18
+
+
 @njit(inline="always", **JIT)
 def ik_constants(p, leg):
     """Per-leg constants of :func:`solve_leg`, derived once per leg.
