@@ -5,9 +5,10 @@ imported under another name, and both are timed round after round, so a slow
 spell of the VM slows both sides of a round alike (separate runs of the
 one-pose bench on the 2-vCPU VM differ by a third from one run to the next).
 Each round times, on the default robot's neutral pose, ``inverse``,
-``forward``, ``in_workspace`` (each with and without ``out=``), ``leg_points``
-and ``workspace.boundary_distance`` (one direction per leg): ``timeit`` best of
-5 repeats of 5,000 calls. Prints each call's best time on each side and the
+``forward``, ``in_workspace`` and ``workspace.boundary_distance`` (one
+direction per leg), each with and without ``out=``, and ``leg_points``:
+``timeit`` best of 5 repeats of 5,000 calls (a call the other checkout does
+not have is named and left out). Prints each call's best time on each side and the
 median of the rounds' after/before ratios.
 
 Run from the repository root (``BEFORE`` another checkout, e.g. made by
@@ -39,6 +40,7 @@ def one_pose_calls(package: Any, robot: Any, feet: np.ndarray, angles: np.ndarra
     """
     out_angles, out_ok = np.empty_like(feet), np.empty(robot.n_legs, dtype=bool)
     out_feet, out_mask = np.empty_like(angles), np.empty(robot.n_legs, dtype=bool)
+    out_distances = np.empty(robot.n_legs)
     distance = package.workspace.boundary_distance
     return {
         "inverse": lambda: package.inverse(robot, feet),
@@ -49,6 +51,7 @@ def one_pose_calls(package: Any, robot: Any, feet: np.ndarray, angles: np.ndarra
         "in_workspace out=": lambda: package.in_workspace(robot, feet, out=out_mask),
         "leg_points": lambda: package.leg_points(robot, angles),
         "boundary_distance": lambda: distance(robot, feet, directions),
+        "boundary_distance out=": lambda: distance(robot, feet, directions, out=out_distances),
     }
 
 
@@ -71,9 +74,13 @@ def main(argv: list[str] | None = None) -> None:
         before = load_other(args.before, into)
         sides = (neutral_calls(before), neutral_calls(pk))
         for calls in sides:  # compile (or load) and warm both
-            for call in calls.values():
-                call()
-        times: dict[str, list[list[float]]] = {name: [[], []] for name in sides[1]}
+            for name, call in list(calls.items()):
+                try:
+                    call()
+                except TypeError:  # a keyword the other checkout does not have yet
+                    print(f"{name}: not in {args.before}")
+                    del sides[0][name]
+        times: dict[str, list[list[float]]] = {name: [[], []] for name in sides[0]}
         for _ in range(args.rounds):
             for name in times:
                 for i, calls in enumerate(sides):

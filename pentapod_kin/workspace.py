@@ -20,7 +20,7 @@ import numpy as np
 from numba import njit
 from numpy.typing import ArrayLike, NDArray
 
-from ._arrays import as_leg_batch, check_robot, is_pose_pair
+from ._arrays import as_leg_batch, check_out, check_robot, is_pose_output, is_pose_pair
 from ._core._boundary import solve_foot
 from ._core._config import JIT
 from ._core._exit_lanes import LANES_SCRATCH, exit_distance_kernel, exit_distance_pose_kernel
@@ -35,6 +35,7 @@ from .robot import Robot
 __all__ = ["boundary_distance", "pose_limits"]
 
 _exit_distance_pose = entry_point(exit_distance_pose_kernel)  # types checked by the caller
+_FLOAT64 = np.dtype(np.float64)
 
 #: The one-pose kernel's scratch for its rays, one for every call: the kernel
 #: holds the GIL (``POSE_JIT``), so no two calls ever use it at once.
@@ -45,7 +46,8 @@ _POSE_LANES = np.empty(LANES_SCRATCH)
 TOLERANCE = 1e-8
 
 
-def boundary_distance(robot: Robot, feet: ArrayLike, directions: ArrayLike) -> np.ndarray:
+def boundary_distance(robot: Robot, feet: ArrayLike, directions: ArrayLike,
+                      out: NDArray[np.float64] | None = None) -> NDArray[np.float64]:
     """How far each foot can move along its direction before leaving the workspace.
 
     Parameters
@@ -56,6 +58,9 @@ def boundary_distance(robot: Robot, feet: ArrayLike, directions: ArrayLike) -> n
     directions : array-like, shape (..., n_legs, 2)
         Horizontal direction ``(dx, dy)`` of each foot's motion in the body
         frame; only the direction matters, not the length.
+    out : ndarray, shape (..., n_legs), optional
+        C-contiguous writeable float64 array to write the distances into (a
+        control loop then allocates nothing).
 
     Returns
     -------
@@ -67,10 +72,12 @@ def boundary_distance(robot: Robot, feet: ArrayLike, directions: ArrayLike) -> n
     Raises
     ------
     TypeError
-        If ``robot`` is not a Robot or an array is not real numbers.
+        If ``robot`` is not a Robot, an array is not real numbers, or ``out``
+        is not a numpy array.
     ValueError
-        If the shapes are not ``(..., n_legs, 3)`` and ``(..., n_legs, 2)`` or
-        their leading axes do not broadcast.
+        If the shapes are not ``(..., n_legs, 3)`` and ``(..., n_legs, 2)``,
+        their leading axes do not broadcast, or ``out`` is not a C-contiguous
+        writeable float64 array of the result's shape.
 
     Notes
     -----
@@ -91,10 +98,11 @@ def boundary_distance(robot: Robot, feet: ArrayLike, directions: ArrayLike) -> n
     """
     if is_pose_pair(feet, directions, robot):
         # one pose, as kinematics.inverse: the kernel checks the shapes
-        out = np.empty(len(feet))
-        if _exit_distance_pose(feet, directions, robot._params, robot._boundary_params,
-                               robot._lane_table, out, TOLERANCE, _POSE_LANES):
-            return out
+        distances = np.empty(len(feet)) if out is None else out
+        if (out is None or is_pose_output(out, _FLOAT64, 1)) and _exit_distance_pose(
+                feet, directions, robot._params, robot._boundary_params, robot._lane_table,
+                distances, TOLERANCE, _POSE_LANES):
+            return distances
     check_robot(robot)
     n = robot.n_legs
     f = as_leg_batch(feet, n, "feet")
@@ -107,11 +115,12 @@ def boundary_distance(robot: Robot, feet: ArrayLike, directions: ArrayLike) -> n
         ) from exc
     f = np.ascontiguousarray(np.broadcast_to(f, (*batch, n, 3)), dtype=np.float64)
     u = np.ascontiguousarray(np.broadcast_to(u, (*batch, n, 2)), dtype=np.float64)
-    out = np.empty((*batch, n))
+    distances = np.empty((*batch, n)) if out is None else check_out(
+        out, (*batch, n), _FLOAT64, "out")
     exit_distance_kernel(f.reshape(-1, n, 3), u.reshape(-1, n, 2), robot._params,
                          robot._boundary_params, robot._lane_table, TOLERANCE,
-                         out.reshape(-1, n))
-    return out
+                         distances.reshape(-1, n))
+    return distances
 
 
 # Array types of the kernels' arguments.

@@ -172,3 +172,41 @@ def test_errors_name_what_was_received():
         boundary_distance(ROBOT, np.ones((2, 5, 3)), np.ones((3, 5, 2)))
     with pytest.raises(TypeError, match="robot must be"):
         boundary_distance(None, ROBOT.neutral_feet, np.ones((5, 2)))
+
+
+def test_out_is_written_and_returned_one_pose_and_batch():
+    rng = np.random.default_rng(11)
+    feet, dirs = random_feet(rng, 3), rng.normal(size=(3, ROBOT.n_legs, 2))
+    expected = boundary_distance(ROBOT, feet, dirs)
+    out = np.full((3, ROBOT.n_legs), -1.0)
+    assert boundary_distance(ROBOT, feet, dirs, out=out) is out
+    np.testing.assert_array_equal(out, expected)
+    one = np.full(ROBOT.n_legs, -1.0)
+    pose, pose_dirs = np.ascontiguousarray(feet[1]), np.ascontiguousarray(dirs[1])
+    assert boundary_distance(ROBOT, pose, pose_dirs, out=one) is one
+    np.testing.assert_array_equal(one, expected[1])
+    # a strided out of the right shape is refused, as on the checked path, not misread
+    wide = np.full((ROBOT.n_legs, 2), -1.0)
+    with pytest.raises(ValueError, match="out must be C-contiguous and writeable"):
+        boundary_distance(ROBOT, pose, pose_dirs, out=wide[:, 0])
+    assert (wide == -1.0).all()
+
+
+@pytest.mark.parametrize(("out", "error", "message"), [
+    (np.empty(4), ValueError, r"out must have shape \(5,\) and dtype float64, got shape \(4,\)"),
+    (np.empty(5, np.float32), ValueError, "got shape \\(5,\\) and dtype float32"),
+    (np.empty((1, 5)), ValueError, r"out must have shape \(5,\)"),
+    ([0.0] * 5, TypeError, "out must be a numpy array, got list"),
+])
+def test_bad_out_is_refused_with_what_was_received(out, error, message):
+    with pytest.raises(error, match=message):
+        boundary_distance(ROBOT, np.ascontiguousarray(ROBOT.neutral_feet), np.ones((5, 2)),
+                          out=out)
+
+
+def test_read_only_out_is_refused():
+    out = np.empty(ROBOT.n_legs)
+    out.flags.writeable = False
+    with pytest.raises(ValueError, match="out must be C-contiguous and writeable"):
+        boundary_distance(ROBOT, np.ascontiguousarray(ROBOT.neutral_feet), np.ones((5, 2)),
+                          out=out)

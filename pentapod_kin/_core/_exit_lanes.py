@@ -43,7 +43,7 @@ from ._exit import (
 )
 from ._inside import N_INSIDE_CONSTANTS, inside_by_sign, inside_constants, solve_inside
 from ._leg import N_IK_CONSTANTS, ik_constants
-from ._pose import pose_signatures
+from ._pose import is_contiguous, pose_signatures
 
 __all__ = ["LANES_SCRATCH", "exit_distance_kernel", "exit_distance_pose_kernel",
            "pack_lane_table"]
@@ -246,11 +246,12 @@ def exit_distance_pose_kernel(feet, directions, p, q, table, out, tol, lanes):
     Compiled as the kernels of :mod:`._pose` (any strides; anything else is a
     TypeError), allocating nothing: ``lanes`` is the scratch, at least
     :data:`LANES_SCRATCH` floats. Returns False, writing nothing, unless the
-    shapes fit the robot and the scratch is long enough.
+    shapes fit the robot, ``out`` is C-contiguous (as the checked path
+    requires) and the scratch is long enough.
     """
     n = p.shape[0]
     if not (feet.shape[0] == n and feet.shape[1] == 3 and directions.shape[0] == n
-            and directions.shape[1] == 2 and out.shape[0] == n
+            and directions.shape[1] == 2 and out.shape[0] == n and is_contiguous(out)
             and lanes.size >= LANES_SCRATCH):
         return False
     exit_distances(feet, directions, p, q, table, tol, lanes, out)

@@ -70,7 +70,7 @@ def _fits(pose, n):
 
 
 @njit(inline="always", **JIT)
-def _contiguous(out):
+def is_contiguous(out):
     """Whether ``out`` is C-contiguous (its strides those of its shape)."""
     step = out.itemsize
     for axis in range(out.ndim - 1, -1, -1):
@@ -84,8 +84,8 @@ def _contiguous(out):
 def inverse_pose_kernel(feet, p, angles, ok):
     """Angles ``(n, 3)`` and mask ``(n,)`` of one pose of feet ``(n, 3)``."""
     n = p.shape[0]
-    if not (_fits(feet, n) and _fits(angles, n) and ok.shape[0] == n and _contiguous(angles)
-            and _contiguous(ok)):
+    if not (_fits(feet, n) and _fits(angles, n) and ok.shape[0] == n and is_contiguous(angles)
+            and is_contiguous(ok)):
         return False
     for leg in range(n):
         theta, phi, alpha, good = solve_leg(
@@ -102,7 +102,7 @@ def inverse_pose_kernel(feet, p, angles, ok):
 def workspace_pose_kernel(feet, p, ok):
     """Mask ``(n,)`` of one pose of feet ``(n, 3)``: the ``ok`` of the inverse."""
     n = p.shape[0]
-    if not (_fits(feet, n) and ok.shape[0] == n and _contiguous(ok)):
+    if not (_fits(feet, n) and ok.shape[0] == n and is_contiguous(ok)):
         return False
     for leg in range(n):
         ok[leg] = solve_leg(feet[leg, 0], feet[leg, 1], feet[leg, 2], ik_constants(p, leg))[3]
@@ -113,7 +113,7 @@ def workspace_pose_kernel(feet, p, ok):
 def forward_pose_kernel(angles, p, feet):
     """Feet ``(n, 3)`` of one pose of angles ``(n, 3)``."""
     n = p.shape[0]
-    if not (_fits(angles, n) and _fits(feet, n) and _contiguous(feet)):
+    if not (_fits(angles, n) and _fits(feet, n) and is_contiguous(feet)):
         return False
     for leg in range(n):
         theta, phi, alpha = angles[leg, 0], angles[leg, 1], angles[leg, 2]
@@ -132,7 +132,7 @@ def leg_points_pose_kernel(angles, p, points):
     """Hip, femur joint, knee and foot ``(n, 4, 3)`` of one pose of angles ``(n, 3)``."""
     n = p.shape[0]
     if not (_fits(angles, n) and points.shape[0] == n and points.shape[1] == 4
-            and points.shape[2] == 3 and _contiguous(points)):
+            and points.shape[2] == 3 and is_contiguous(points)):
         return False
     for leg in range(n):
         write_leg_points(points[leg], angles[leg, 0], angles[leg, 1], angles[leg, 2], p, leg)
