@@ -32,6 +32,14 @@ POSE_JIT: dict[str, Any] = {**JIT, "nogil": False, "_nrt": False}
 #: with gdb on the planner's tick, some 200 such pairs a tick, about 3 us.
 LEAF_JIT: dict[str, Any] = {**JIT, "_nrt": False}
 
+#: The same, for a helper that LLVM inlines into every caller (``alwaysinline``)
+#: rather than Numba: Numba's ``inline="always"`` types the callee's code again
+#: at every call site, which for the workspace exits' crossings and their
+#: search took seconds of compilation a call (5.3 s for one loop over
+#: ``ray_events``); LLVM's inlining of the compiled function costs next to
+#: nothing, and a loop over it still vectorises.
+LLVM_INLINE_JIT: dict[str, Any] = {**LEAF_JIT, "forceinline": True}
+
 #: The same, for the multi-threaded variants of the batch kernels.
 PARALLEL_JIT: dict[str, Any] = {**JIT, "parallel": True}
 

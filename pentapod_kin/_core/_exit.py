@@ -37,7 +37,7 @@ import math
 
 from numba import njit
 
-from ._config import JIT, LEAF_JIT
+from ._config import JIT, LEAF_JIT, LLVM_INLINE_JIT
 from ._inside import leg_inside
 from ._leg import ik_constants
 from ._params import (
@@ -147,7 +147,7 @@ def ray_constants(p, q, leg):
             q[leg, BOUNDARY_COXA + 2], q[leg, BOUNDARY_COXA + 3])
 
 
-@njit(inline="always", **JIT)
+@njit(**LLVM_INLINE_JIT)
 def ray_events(events, at, step, x, y, ux, uy, ey, k):
     """Fill the :data:`MAX_EVENTS` slots of one ray with its crossings of every boundary curve.
 
@@ -175,7 +175,7 @@ def ray_events(events, at, step, x, y, ux, uy, ey, k):
     events[at + 29 * step] = events[at + 30 * step] = events[at + 31 * step] = math.nan
 
 
-@njit(inline="always", **JIT)
+@njit(**LLVM_INLINE_JIT)
 def _next_event(events, at, step, t):
     """Smallest of the ray's slots (``events[at + i * step]``) beyond ``t``: inf when none.
 
@@ -197,7 +197,7 @@ def _next_event(events, at, step, t):
     return min(min(b[0], b[1]), min(b[2], b[3]))
 
 
-@njit(inline="always", **JIT)
+@njit(**LLVM_INLINE_JIT)
 def _min_beyond(events, at, step, t, b):
     """Return the four running minima ``b`` of :func:`_next_event` after four more slots."""
     e0, e1 = events[at], events[at + step]

@@ -29,10 +29,11 @@ import math
 import numpy as np
 from numba import njit, types
 
-from ._config import JIT, LEAF_JIT, POSE_JIT
+from ._config import JIT, LEAF_JIT, LLVM_INLINE_JIT, POSE_JIT
 from ._exit import (
     MAX_EVENTS,
     N_RAY_CONSTANTS,
+    _inside,
     _next_event,
     ends_at_foot,
     exit_decided,
@@ -41,7 +42,7 @@ from ._exit import (
     ray_frame,
     test_points,
 )
-from ._inside import N_INSIDE_CONSTANTS, inside_by_sign, inside_constants, solve_inside
+from ._inside import N_INSIDE_CONSTANTS, inside_by_sign, inside_constants
 from ._leg import N_IK_CONSTANTS, ik_constants
 from ._pose import is_contiguous, pose_signatures
 
@@ -74,7 +75,7 @@ _EVENTS = CONSTANT_ROWS + 19
 LANES_SCRATCH = (_EVENTS + MAX_EVENTS) * RAY_LANES
 
 
-@njit(inline="always", **JIT)
+@njit(**LLVM_INLINE_JIT)
 def _at(row, j):
     """Index of lane ``j`` of ``row`` in the scratch."""
     return row * RAY_LANES + j
@@ -119,19 +120,21 @@ def _lane_constants(lanes, j):
     Written out: for the loops over lanes to vectorise, each must be a tuple
     of loads at constant rows.
     """
-    def get(row):
-        return lanes[_at(row, j)]
-
-    k, r, m = _IK, _RAY, _LIMITS
-    ik = (get(k), get(k + 1), get(k + 2), get(k + 3), get(k + 4), get(k + 5), get(k + 6),
-          get(k + 7), get(k + 8), get(k + 9), get(k + 10), get(k + 11), get(k + 12),
-          get(k + 13), get(k + 14), get(k + 15), get(k + 16), get(k + 17))
-    ray = (get(r), get(r + 1), get(r + 2), get(r + 3), get(r + 4), get(r + 5), get(r + 6),
-           get(r + 7), get(r + 8), get(r + 9), get(r + 10), get(r + 11), get(r + 12),
-           get(r + 13))
-    limits = (get(m), get(m + 1), get(m + 2), get(m + 3), get(m + 4), get(m + 5), get(m + 6),
-              get(m + 7), get(m + 8), get(m + 9), get(m + 10), get(m + 11), get(m + 12),
-              get(m + 13), get(m + 14))
+    w = RAY_LANES
+    k, r, m = _IK * w + j, _RAY * w + j, _LIMITS * w + j
+    ik = (lanes[k], lanes[k + w], lanes[k + 2 * w], lanes[k + 3 * w], lanes[k + 4 * w],
+          lanes[k + 5 * w], lanes[k + 6 * w], lanes[k + 7 * w], lanes[k + 8 * w],
+          lanes[k + 9 * w], lanes[k + 10 * w], lanes[k + 11 * w], lanes[k + 12 * w],
+          lanes[k + 13 * w], lanes[k + 14 * w], lanes[k + 15 * w], lanes[k + 16 * w],
+          lanes[k + 17 * w])
+    ray = (lanes[r], lanes[r + w], lanes[r + 2 * w], lanes[r + 3 * w], lanes[r + 4 * w],
+           lanes[r + 5 * w], lanes[r + 6 * w], lanes[r + 7 * w], lanes[r + 8 * w],
+           lanes[r + 9 * w], lanes[r + 10 * w], lanes[r + 11 * w], lanes[r + 12 * w],
+           lanes[r + 13 * w])
+    limits = (lanes[m], lanes[m + w], lanes[m + 2 * w], lanes[m + 3 * w], lanes[m + 4 * w],
+              lanes[m + 5 * w], lanes[m + 6 * w], lanes[m + 7 * w], lanes[m + 8 * w],
+              lanes[m + 9 * w], lanes[m + 10 * w], lanes[m + 11 * w], lanes[m + 12 * w],
+              lanes[m + 13 * w], lanes[m + 14 * w])
     return ik, ray, limits
 
 
@@ -190,13 +193,16 @@ def _lanes_tests(lanes, tol):
 
 
 @njit(inline="always", **JIT)
-def _test(lanes, decided_row, inside_row, j, t, p, leg):
-    """Lane ``j``'s test at ``t`` as the lanes read it, or solved where they could not."""
+def _test(lanes, decided_row, inside_row, j, t, p, q, leg):
+    """Lane ``j``'s test at ``t`` as the lanes read it, or solved where they could not.
+
+    Solved by :func:`._exit._inside` (its sign test undecided again, then the
+    full solve): one compiled copy, not one inlined for each test.
+    """
     if lanes[_at(decided_row, j)] != 0.0:
         return lanes[_at(inside_row, j)] != 0.0
-    px, py, pz = lanes[_at(_PX, j)], lanes[_at(_PY, j)], lanes[_at(_PZ, j)]
-    ux, uy = lanes[_at(_UX, j)], lanes[_at(_UY, j)]
-    return solve_inside(px + t * ux, py + t * uy, pz, ik_constants(p, leg))
+    return _inside(lanes[_at(_PX, j)], lanes[_at(_PY, j)], lanes[_at(_PZ, j)],
+                   lanes[_at(_UX, j)], lanes[_at(_UY, j)], t, p, q, leg)
 
 
 @njit(**LEAF_JIT)
@@ -223,8 +229,8 @@ def exit_distances(feet, directions, p, q, table, tol, lanes, out):
                 out[leg] = 0.0
             else:
                 inside, after = test_points(first, second, tol)
-                answer_in = _test(lanes, _ANSWER_DECIDED, _ANSWER_IN, j, inside, p, leg)
-                next_in = _test(lanes, _NEXT_DECIDED, _NEXT_IN, j, after, p, leg)
+                answer_in = _test(lanes, _ANSWER_DECIDED, _ANSWER_IN, j, inside, p, q, leg)
+                next_in = _test(lanes, _NEXT_DECIDED, _NEXT_IN, j, after, p, q, leg)
                 out[leg] = exit_decided(px, py, pz, ux, uy, p, q, leg, tol, lanes,
                                         _at(_EVENTS, j), RAY_LANES, first, second,
                                         answer_in, next_in)

@@ -34,7 +34,7 @@ import math
 
 from numba import njit
 
-from ._config import JIT
+from ._config import JIT, LLVM_INLINE_JIT
 from ._leg import leg_geometry, solve_leg_angles
 from ._params import BOUNDARY_ALPHA, BOUNDARY_COXA, BOUNDARY_QUICK, BOUNDARY_SUM
 from ._vmath import ATAN2_CONSTANTS, atan2_with
@@ -135,7 +135,7 @@ def inside_constants(q, leg):
             q[leg, u + 5], q[leg, BOUNDARY_QUICK])
 
 
-@njit(inline="always", **JIT)
+@njit(**LLVM_INLINE_JIT)
 def inside_by_sign(px, py, pz, k, limits):
     """Return ``decided, inside``: the ``ok`` of :func:`leg_inside` where signs decide it.
 
