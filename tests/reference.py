@@ -593,3 +593,29 @@ def acceleration_scale(twist, velocity, linear, angular, samples=20001):
         ok = change <= limit
         best = min(best, s[ok].max() if ok.any() else s[np.argmin(change)])
     return best
+
+
+def roll_feet(robot, pose0, angles0, pose1, angles1, rolling, radius, normal, feet):
+    """Stance ball feet rolled: each centre moved by ``radius (w x normal)``.
+
+    ``w`` is the exact rotation vector (angle times axis) of the shank from
+    the first pose and angles to the second, its frame built from the leg's
+    points: the shank from knee to foot, the leg plane's normal ``z x u``
+    (``u`` from hip to femur joint) and their cross product, in the world.
+    """
+    def frame(pose, q, leg):
+        hip, femur, knee, foot = leg_points_leg(robot, leg, q)
+        d = (foot - knee) / np.linalg.norm(foot - knee)
+        u = (femur - hip) / np.linalg.norm(femur - hip)
+        a = np.cross([0.0, 0.0, 1.0], u)
+        return rotation(np.asarray(pose, dtype=float)) @ np.column_stack([d, a, np.cross(d, a)])
+
+    out = np.array(feet, dtype=float)
+    for leg in np.flatnonzero(rolling):
+        turn = frame(pose1, angles1[leg], leg) @ frame(pose0, angles0[leg], leg).T
+        angle = math.acos(min(1.0, max(-1.0, (np.trace(turn) - 1.0) / 2.0)))
+        axial = np.array([turn[2, 1] - turn[1, 2], turn[0, 2] - turn[2, 0],
+                          turn[1, 0] - turn[0, 1]]) / 2.0
+        w = axial * (angle / math.sin(angle)) if angle > 1e-12 else axial
+        out[leg] += radius * np.cross(w, normal)
+    return out

@@ -230,24 +230,47 @@ def robot_radius():
     return pk.Robot().body_radius
 
 
-def test_blocks_up_to_20mm_qualify_for_the_first_seconds_but_for_the_largest_slip(physics):
+def test_blocks_up_to_20mm_qualify_for_the_first_seconds(physics):
     from pentapod_kin.physics.qualification import run_case
 
-    s, failures = _check(run_case("blocks-20mm", seconds=SHORT), "blocks-20mm, 3 s")
-    # the largest stance slip over the blocks is the open failure (14 mm here; 8 of 15
-    # perturbed runs within 10 mm: bench/physics_spread.py); every other check holds
-    assert [f for f in failures if not f.startswith("slip_max_mm")] == []
-    assert not s["fell"] and s["slip_median_mm"] <= 3
+    _, failures = _check(run_case("blocks-20mm", seconds=SHORT), "blocks-20mm, 3 s")
+    assert failures == []
 
 
-@pytest.mark.xfail(reason="the full blocks maneuver closed loop: slip over 10 mm (it slips on "
-                          "flat ground too at its speed) and a standing leg's shin on a block "
+@pytest.mark.xfail(reason="the full blocks maneuver closed loop: slip over 10 mm and tilt over "
+                          "5 deg on the blocks, and the walk slower than the time rule allows "
                           "(docs/physics.md)", strict=True)
 def test_the_full_blocks_maneuver_qualifies(physics):
     from pentapod_kin.physics.qualification import run_case
 
     _, failures = _check(run_case("blocks-20mm"), "blocks-20mm")
     assert failures == []
+
+
+def test_the_blocks_maneuver_qualifies_on_flat_ground(physics):
+    """The 22 s maneuver at 0.15 m/s and 0.6 rad/s without the blocks: the blocks are what fails."""
+    import dataclasses
+
+    from pentapod_kin.physics.qualification import CASES, run_case
+
+    flat = dataclasses.replace(CASES["blocks-20mm"], terrain=None)
+    _, failures = _check(run_case(flat), "blocks-20mm maneuver, flat ground")
+    assert failures == []
+
+
+def test_ball_feet_that_roll_slip_less(physics):
+    """The simulated 13.5 mm feet: rolled with their shanks, against held still (point feet)."""
+    from pentapod_kin.physics.qualification import CASES, physical_params
+
+    commands = CASES["heading-000"].commands(SHORT)
+    runs = {radius: physics.closed_loop(pk.Robot(), commands,
+                                        params=physical_params().replace(foot_radius=radius))
+            for radius in (None, 0.0)}
+    rolled, held = (runs[r].summary() for r in (None, 0.0))
+    print(f"slip max / median: rolled {rolled['slip_max_mm']:.1f} / {rolled['slip_median_mm']:.2f}"
+          f" mm, held {held['slip_max_mm']:.1f} / {held['slip_median_mm']:.2f} mm")
+    assert rolled["slip_median_mm"] < 0.7 * held["slip_median_mm"]
+    assert rolled["slip_max_mm"] < held["slip_max_mm"]
 
 
 @pytest.mark.parametrize("leg", range(5))

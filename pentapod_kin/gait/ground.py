@@ -14,7 +14,7 @@ from typing import Any
 import numpy as np
 
 from ..frames import pose_rotation, pose_to_body
-from ..terrain import Terrain, flat, is_flat
+from ..terrain import Terrain, _Incline, flat, is_flat
 from .params import ResolvedGaitParams
 from .stability import landed_feet
 from .walk import Walk
@@ -58,6 +58,14 @@ class Ground:
         self._params = params
         angles = np.arange(8) * np.pi / 4
         self._ring = params.edge_ring * np.stack([np.cos(angles), np.sin(angles)], axis=1)
+        #: Unit normal of the ground the feet stand on (world): an incline's
+        #: plane, else vertical (flat ground, and the level tops of a
+        #: heightfield's cells); what ball feet roll on (:mod:`.rolling`).
+        self.normal = np.array([0.0, 0.0, 1.0])
+        if isinstance(self.terrain, _Incline):
+            g = self.terrain
+            up = np.array([-g.grade * math.cos(g.direction), -g.grade * math.sin(g.direction), 1.0])
+            self.normal = up / np.linalg.norm(up)
 
     def height(self, x: np.ndarray, y: np.ndarray) -> np.ndarray:
         """Ground height at world ``(x, y)``, checked finite and of the right shape."""

@@ -165,6 +165,14 @@ class GaitParams:
         kinematic gait, which starts at full speed in one tick. A real robot
         needs one: every start in a tick is an impulse the feet must carry by
         friction (see :doc:`/physics`).
+    foot_radius : float or None, default None
+        Radius of ball feet centred on the foot point, metres. Above zero,
+        each stance foot rolls: its centre moves with the rotation of its
+        shank, so the ball's point on the ground stays where it is
+        (:mod:`~pentapod_kin.gait.rolling`). None or 0: point feet, which turn
+        on their spot (the kinematic gait).
+        :func:`pentapod_kin.physics.closed_loop` fills None with the
+        simulated foot's radius.
     fractions : mapping of str to float, default :data:`RELATIVE`
         The fraction of ``L`` that :meth:`for_robot` gives each scaled field
         left None (names missing from the mapping keep their default).
@@ -220,6 +228,7 @@ class GaitParams:
     pose_speed: float | None = None
     pose_rate: float = 0.5
     max_acceleration: float | None = None
+    foot_radius: float | None = None
     fractions: Mapping[str, float] = field(default_factory=lambda: RELATIVE, hash=False)
 
     def __post_init__(self) -> None:
@@ -388,9 +397,10 @@ _RULES: dict[str, Callable[[Any, str], Any]] = {
     "pose_speed": _positive_length,
     "pose_rate": positive,
     "max_acceleration": positive,
+    "foot_radius": _length,
 }
 
-#: Fields that may stay None (no limit), not scaled.
-_OPTIONAL = frozenset({"max_acceleration"})
+#: Fields that may stay None (no limit, point feet), not scaled.
+_OPTIONAL = frozenset({"max_acceleration", "foot_radius"})
 
 assert set(_RULES) | {"fractions"} == {f.name for f in dataclasses.fields(GaitParams)}

@@ -42,6 +42,7 @@ from .inputs import as_command, as_contacts
 from .level_tick import level_tick
 from .params import GaitParams, ResolvedGaitParams
 from .posing import Posing
+from .rolling import roll_feet
 from .stability import margin
 from .start import place, stand_on_working_legs
 from .state import GaitState
@@ -70,7 +71,11 @@ def _as_params(robot: Robot, params: Any, disabled: tuple[int, ...],
     elif not isinstance(params, GaitParams):
         raise TypeError(f"params must be a GaitParams, got {type(params).__name__}")
     given = {name: value for name, value in options.items() if value is not None}
-    return params.replace(**given).for_robot(robot) if given else params.for_robot(robot)
+    resolved = params.replace(**given).for_robot(robot) if given else params.for_robot(robot)
+    if resolved.foot_radius is not None and resolved.foot_radius > robot.tibia:
+        raise ValueError(f"foot_radius must be at most the tibia ({robot.tibia!r} m), got "
+                         f"{resolved.foot_radius!r}")
+    return resolved
 
 
 class Planner:
@@ -190,6 +195,8 @@ command_timeout, touchdown_speed : optional
         # the tick kernels' scratch: made once, so they allocate nothing
         self._body_scratch = body_scratch(robot.n_legs)
         self._hull = self._body_scratch[2]  # the margins', the swing kernel's too
+        self._foot_radius = p.foot_radius or 0.0
+        self._roll_kernel = TypedCall(roll_feet) if self._foot_radius > 0.0 else None
 
     # ---------------------------------------------------------------- read-only options
 
@@ -332,6 +339,20 @@ command_timeout, touchdown_speed : optional
     def advance(self, command: np.ndarray | None, sensed: np.ndarray | None = None,
                 offset: np.ndarray | None = None, tilt: np.ndarray | None = None) -> None:
         """One tick on checked input (``command`` (3,) float64 or None); see :meth:`step`."""
+        if self._roll_kernel is None:
+            self._tick(command, sensed, offset, tilt)
+            return
+        w, posing = self._walk, self._posing
+        before = (posing.body(w.pose), w.angles.copy(), w.contact.copy())
+        self._tick(command, sensed, offset, tilt)
+        # ball feet that stood through the tick roll with their shanks
+        self._roll_kernel.call(self._robot._params, *before[:2], posing.body(w.pose), w.angles,
+                               before[2] & w.contact, self._foot_radius, self._ground.normal,
+                               w.feet)
+
+    def _tick(self, command: np.ndarray | None, sensed: np.ndarray | None,
+              offset: np.ndarray | None, tilt: np.ndarray | None) -> None:
+        """Run one tick of :meth:`advance`, for point feet (no roll)."""
         w, p, rise, posing = self._walk, self._params, self._params.rise_fraction, self._posing
         command = self._watchdog.follow(command, self.t)
         if offset is not None:

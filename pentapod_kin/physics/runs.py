@@ -24,8 +24,9 @@ from typing import Any
 
 import numpy as np
 
-from .._scalars import positive
-from ..gait import Planner, Trajectory
+from .._scalars import leg_indices, positive
+from ..gait import GaitParams, Planner, Trajectory
+from ..gait.planner import _as_params
 from ..gait.simulate import _as_commands, max_ticks
 from ..robot import Robot
 from ..terrain import Terrain
@@ -105,6 +106,15 @@ def _planned_step(before: np.ndarray, after: np.ndarray, path: np.ndarray) -> np
     return out
 
 
+def _rolling_feet(robot: Robot, radius: float, options: dict[str, Any]) -> dict[str, Any]:
+    """Planner options whose gait rolls the simulated ball feet (``foot_radius``) if unset."""
+    params: GaitParams = _as_params(robot, options.get("params"),
+                        leg_indices(options.get("disabled_legs", ()), robot.n_legs), {})
+    if params.foot_radius is None:
+        params = params.replace(foot_radius=radius)
+    return {**options, "params": params}
+
+
 def closed_loop(robot: Robot, commands: Any, dt: float = 0.01, *, servo: Any = None,
                 terrain: Terrain | None = None, friction: float = 0.9,
                 contact_time: float = CONTACT_TIME, received: Any = None,
@@ -143,7 +153,10 @@ def closed_loop(robot: Robot, commands: Any, dt: float = 0.01, *, servo: Any = N
         planned angles.
     **options
         Keyword arguments of :class:`~pentapod_kin.gait.Planner`
-        (``params``, ``disabled_legs``, the option fields).
+        (``params``, ``disabled_legs``, the option fields). A ``params``
+        whose ``foot_radius`` is None (the default) plans for the simulated
+        ball feet, of the scene's foot radius: they roll
+        (:mod:`pentapod_kin.gait.rolling`).
 
     Returns
     -------
@@ -171,9 +184,11 @@ def closed_loop(robot: Robot, commands: Any, dt: float = 0.01, *, servo: Any = N
         raise TypeError(f"tilt must be a bool or None, got {tilt!r:.60}")
     if not isinstance(compliance, bool):
         raise TypeError(f"compliance must be a bool, got {compliance!r:.60}")
-    planner = Planner(robot, dt, terrain=terrain, **options)
-    rec = Recorder(build_scene(robot, servo, terrain=terrain, friction=friction,
-                               contact_time=contact_time), c.shape[0], dt)
+    scene = build_scene(robot, servo, terrain=terrain, friction=friction,
+                        contact_time=contact_time)
+    planner = Planner(robot, dt, terrain=terrain, **_rolling_feet(robot, scene.foot_radius,
+                                                                  options))
+    rec = Recorder(scene, c.shape[0], dt)
     rows = c.shape[0] + 1
     planned = np.empty((rows, 6))
     commanded = np.empty((rows, robot.n_legs, 3))
