@@ -10,9 +10,10 @@ the default pentapod, the pentapod with leg 0 disabled (four legs crawling)
 and a round hexapod. Panels: the largest slip of any stance phase (the 10 mm
 limit dashed), the median slip (3 mm limit), achieved over planned distance
 or turn, and the planner's smallest static margin. Filled markers: the run
-passes every qualification check; no robot fell in any run.
+passes every qualification check; no robot fell in any run. Each point is the
+median of three runs, at 0.98, 1 and 1.02 times the friction.
 
-The study is cached in ``examples/data/slippery.csv`` (a few minutes to
+The study is cached in ``examples/data/slippery.csv`` (about a minute to
 rerun: ``MUJOCO_GL=osmesa python examples/slippery_study.py``). Writes
 ``plot_slippery.png`` in the working folder.
 """

@@ -170,9 +170,10 @@ class GaitParams:
         each stance foot rolls: its centre moves with the rotation of its
         shank, so the ball's point on the ground stays where it is
         (:mod:`~pentapod_kin.gait.rolling`). None or 0: point feet, which turn
-        on their spot (the kinematic gait).
+        on their spot (the kinematic gait). For a robot with ball feet, their
+        radius (the exports' sphere: ``models.mass.geometry(robot).foot_radius``);
         :func:`pentapod_kin.physics.closed_loop` fills None with the
-        simulated foot's radius.
+        simulated foot's.
     fractions : mapping of str to float, default :data:`RELATIVE`
         The fraction of ``L`` that :meth:`for_robot` gives each scaled field
         left None (names missing from the mapping keep their default).
