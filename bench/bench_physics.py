@@ -3,7 +3,8 @@
 The default robot walks 10 s forward at 0.1 m/s closed loop
 (:func:`pentapod_kin.physics.closed_loop`: planner tick, contacts and
 re-anchoring, servo targets, ten 1 ms physics steps a tick with the
-recorder's contact, slip and torque bookkeeping). In the same run the same
+recorder's contact, slip and torque bookkeeping; the ball feet rolling, and
+again held still as point feet). In the same run the same
 scene is stepped bare (``mujoco.mj_step`` only, servos holding the stand) for
 as many steps. The numba compile is warmed up first. Run::
 
@@ -16,7 +17,7 @@ import numpy as np
 
 import pentapod_kin as pk
 from pentapod_kin import physics
-from pentapod_kin.gait import Planner
+from pentapod_kin.gait import GaitParams, Planner
 
 SECONDS, DT = 10.0, 0.01
 
@@ -26,10 +27,15 @@ def main() -> None:
 
     robot = pk.Robot()
     commands = np.tile([0.1, 0.0, 0.0], (round(SECONDS / DT), 1))
+    point_feet = GaitParams(foot_radius=0.0)
     physics.closed_loop(robot, commands[:50], DT)  # warm up numba and MuJoCo
+    physics.closed_loop(robot, commands[:50], DT, params=point_feet)
     start = time.perf_counter()
     physics.closed_loop(robot, commands, DT)
     loop = time.perf_counter() - start
+    start = time.perf_counter()
+    physics.closed_loop(robot, commands, DT, params=point_feet)
+    held = time.perf_counter() - start
 
     planner = Planner(robot, DT)
     start = time.perf_counter()
@@ -48,6 +54,7 @@ def main() -> None:
     bare = time.perf_counter() - start
     print(f"closed loop (planner + physics + recording): {SECONDS / loop:6.1f} x real time "
           f"({loop:.2f} s for {SECONDS:g} s)")
+    print(f"the same, point feet (no roll):              {SECONDS / held:6.1f} x real time")
     print(f"planner alone (no physics):                  {SECONDS / plan:6.1f} x real time")
     print(f"bare mj_step, same scene:                    {SECONDS / bare:6.1f} x real time "
           f"({steps} steps in {bare:.2f} s)")

@@ -188,7 +188,7 @@ def test_the_default_robot_qualifies_in_physics(physics, name):
         assert abs(s["heading_error_deg"]) <= 5
         # 100 mm/s less the start-up (about a second at half speed: the first steps with
         # joints at 90% of a DS3218's rated speed and the body's acceleration limited);
-        # bench/qualify_physics.py walks 10 s: 0.92-0.98 m planned, 0.95-1.03 m achieved
+        # bench/qualify_physics.py walks 10 s: 0.857-0.996 m planned, 0.850-0.997 m achieved
         assert s["planned_distance_m"] / SHORT >= 0.07
     if name.startswith("turn"):
         assert abs(s["achieved_turn_deg"] - s["planned_turn_deg"]) <= 5
@@ -281,7 +281,7 @@ def test_the_crawl_qualifies(physics, leg):
     s, failures = _check(run_case(f"crawl-leg{leg}"), f"crawl-leg{leg}")
     assert failures == []
     assert s["overspeed_tick_share"] == 0.0
-    # bench/qualify_physics.py: 0.24-0.39 m planned in the 8 s (the walk's 1 m/s^2 and
+    # bench/qualify_physics.py: 0.24-0.40 m planned in the 8 s (the walk's 1 m/s^2 and
     # the planner's sway would cover more, and slip over the 3 mm median)
     assert s["planned_distance_m"] >= 0.2
 
