@@ -22,6 +22,8 @@ of the leg's plane and their cross product) in the world.
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 from numba import njit
 from numpy.typing import NDArray
@@ -38,30 +40,30 @@ _B = NDArray[np.bool_]
 
 @njit(inline="always", **JIT)
 def shank_frame(r: tuple[float, ...], theta: float, phi: float, alpha: float, p: _F,
-                leg: int) -> _F:
-    """World frame of a leg's shank: rows of ``(axis, leg-plane normal, axis x normal)``.
+                leg: int) -> tuple[float, ...]:
+    """World frame of a leg's shank: the rows ``(axis, leg-plane normal, axis x normal)``, flat.
 
     ``r`` are the rotation rows of the body (:func:`rotation_rows`). In the
     body frame the leg's plane holds the vertical and the coxa's direction
     ``u`` (eq. 13: ``R(gamma) (sin theta, cos theta, 0)``); the shank, from
     knee to foot, points along ``cos(t) u + sin(t) z`` with ``t = alpha -
     phi`` its elevation (:func:`pentapod_kin._core._leg.leg_plane`); the
-    plane's normal is ``z x u``.
+    plane's normal is ``z x u``. Each body vector ``v`` is returned as ``R v``.
     """
     cg, sg = p[leg, PARAM_COS], p[leg, PARAM_SIN]
-    st, ct = np.sin(theta), np.cos(theta)
+    st, ct = math.sin(theta), math.cos(theta)
     ux, uy = cg * st - sg * ct, sg * st + cg * ct
-    tilt = alpha - phi
-    ce, se = np.cos(tilt), np.sin(tilt)
-    body = ((ce * ux, ce * uy, se), (-uy, ux, 0.0), (-se * ux, -se * uy, ce))
-    # to the world: each body vector v becomes R v
-    out = np.empty((3, 3))
-    for i in range(3):
-        vx, vy, vz = body[i]
-        out[i, 0] = r[0] * vx + r[1] * vy + r[2] * vz
-        out[i, 1] = r[3] * vx + r[4] * vy + r[5] * vz
-        out[i, 2] = r[6] * vx + r[7] * vy + r[8] * vz
-    return out
+    ce, se = math.cos(alpha - phi), math.sin(alpha - phi)
+    ax = _rotate(r, ce * ux, ce * uy, se)
+    nx = _rotate(r, -uy, ux, 0.0)
+    cx = _rotate(r, -se * ux, -se * uy, ce)
+    return (ax[0], ax[1], ax[2], nx[0], nx[1], nx[2], cx[0], cx[1], cx[2])
+
+
+@njit(inline="always", **JIT)
+def _rotate(r: tuple[float, ...], x: float, y: float, z: float) -> tuple[float, float, float]:
+    return (r[0] * x + r[1] * y + r[2] * z, r[3] * x + r[4] * y + r[5] * z,
+            r[6] * x + r[7] * y + r[8] * z)
 
 
 @njit(**JIT)
@@ -72,7 +74,9 @@ def roll_feet(p: _F, pose0: _F, angles0: _F, pose1: _F, angles1: _F, rolling: _B
     ``w`` is the rotation of the leg's shank from body pose ``pose0`` and
     joint angles ``angles0`` to ``pose1``, ``angles1`` (world frame): the
     axial part of ``M = F1 F0^T`` for the shank frames ``F``
-    (:func:`shank_frame`), ``sin|w|`` along the axis, exact to first order.
+    (:func:`shank_frame`, whose rows are the frame's vectors, so
+    ``M[i, j] = sum_k f1[k][i] f0[k][j]``), ``sin|w|`` along the axis, exact
+    to first order.
     """
     r0 = rotation_rows(pose0[3], pose0[4], pose0[5])
     r1 = rotation_rows(pose1[3], pose1[4], pose1[5])
@@ -82,15 +86,15 @@ def roll_feet(p: _F, pose0: _F, angles0: _F, pose1: _F, angles1: _F, rolling: _B
             continue
         f0 = shank_frame(r0, angles0[leg, 0], angles0[leg, 1], angles0[leg, 2], p, leg)
         f1 = shank_frame(r1, angles1[leg, 0], angles1[leg, 1], angles1[leg, 2], p, leg)
-        # M = F1^T F0 in these row-frame terms: M[i, j] = sum_k f1[k, i] f0[k, j]
-        m = np.zeros((3, 3))
-        for k in range(3):
-            for i in range(3):
-                for j in range(3):
-                    m[i, j] += f1[k, i] * f0[k, j]
-        wx = 0.5 * (m[2, 1] - m[1, 2])
-        wy = 0.5 * (m[0, 2] - m[2, 0])
-        wz = 0.5 * (m[1, 0] - m[0, 1])
+        wx = 0.5 * (_entry(f1, f0, 2, 1) - _entry(f1, f0, 1, 2))
+        wy = 0.5 * (_entry(f1, f0, 0, 2) - _entry(f1, f0, 2, 0))
+        wz = 0.5 * (_entry(f1, f0, 1, 0) - _entry(f1, f0, 0, 1))
         feet[leg, 0] += radius * (wy * nz - wz * ny)
         feet[leg, 1] += radius * (wz * nx - wx * nz)
         feet[leg, 2] += radius * (wx * ny - wy * nx)
+
+
+@njit(inline="always", **JIT)
+def _entry(f1: tuple[float, ...], f0: tuple[float, ...], i: int, j: int) -> float:
+    """``M[i, j]`` of ``M = F1 F0^T`` from the flat row frames."""
+    return f1[i] * f0[j] + f1[3 + i] * f0[3 + j] + f1[6 + i] * f0[6 + j]

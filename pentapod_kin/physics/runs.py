@@ -108,8 +108,8 @@ def _planned_step(before: np.ndarray, after: np.ndarray, path: np.ndarray) -> np
 
 def _rolling_feet(robot: Robot, radius: float, options: dict[str, Any]) -> dict[str, Any]:
     """Planner options whose gait rolls the simulated ball feet (``foot_radius``) if unset."""
-    params: GaitParams = _as_params(robot, options.get("params"),
-                        leg_indices(options.get("disabled_legs", ()), robot.n_legs), {})
+    disabled = leg_indices(options.get("disabled_legs", ()), robot.n_legs)
+    params: GaitParams = _as_params(robot, options.get("params"), disabled, {})
     if params.foot_radius is None:
         params = params.replace(foot_radius=radius)
     return {**options, "params": params}
