@@ -276,7 +276,7 @@ def _exit_along(px, py, pz, ux, uy, p, q, leg, tol, events, at, step):
     inside, after = test_points(first, second, tol)
     answer_in, next_in = _inside_both(px, py, pz, ux, uy, inside, after, p, q, leg)
     return exit_decided(px, py, pz, ux, uy, p, q, leg, tol, events, at, step, first, second,
-                        answer_in, next_in)
+                        inside, after, answer_in, next_in)
 
 
 @njit(inline="always", **JIT)
@@ -293,18 +293,17 @@ def ends_at_foot(px, py, pz, ux, uy, p, q, leg, first):
 
 @njit(inline="always", **JIT)
 def exit_decided(px, py, pz, ux, uy, p, q, leg, tol, events, at, step, first, second,
-                 answer_in, next_in):
+                 inside, after, answer_in, next_in):
     """Return the search's answer past :func:`ends_at_foot`, given its crossings and tests.
 
-    ``answer_in`` and ``next_in``: whether the foot is inside at the two
-    :func:`test_points`. Most rays leave at their first crossing, so the
+    ``inside, after``: the two :func:`test_points`; ``answer_in`` and
+    ``next_in``: whether the foot is inside at them. Most rays leave at their first crossing, so the
     second gap and the answer before the first crossing are solved together,
     not one gap after the other, and the answer, being in the first gap,
     stands for it: the decisions are those of a gap-by-gap search wherever
     the ``ok`` of each gap is one (which the crossings are there to make so).
     """
     mid = 0.5 * first
-    inside, after = test_points(first, second, tol)
     # the answer is in the first gap, whose ok is the foot's: only where it is
     # outside is the gap's midpoint solved, to tell a foot outside (0) from a
     # boundary that rounding put before the answer (a bisection)
@@ -341,6 +340,20 @@ def ray_frame(px, py, pz, dx, dy, k):
     return fit, ux, uy, x, y, cg * ux + sg * uy, cg * uy - sg * ux, hz - pz
 
 
+@njit(inline="always", **JIT)
+def _one_ray(px, py, pz, dx, dy, p, q, leg, events):
+    """Fill ``events`` (its own, step 1) with the ray's crossings where it fits.
+
+    Returns ``fit, ux, uy`` of :func:`ray_frame`; nothing is written where it
+    does not fit.
+    """
+    fit, ux, uy, x, y, leg_ux, leg_uy, ey = ray_frame(px, py, pz, dx, dy,
+                                                       ik_constants(p, leg))
+    if fit:
+        ray_events(events, 0, 1, x, y, leg_ux, leg_uy, ey, ray_constants(p, q, leg))
+    return fit, ux, uy
+
+
 @njit(**LEAF_JIT)
 def exit_distance(px, py, pz, dx, dy, p, q, leg, tol, events):
     """How far the foot ``(px, py, pz)`` moves along ``(dx, dy)`` inside the workspace.
@@ -351,11 +364,9 @@ def exit_distance(px, py, pz, dx, dy, p, q, leg, tol, events):
     stepped over. ``q`` is the robot's boundary table, ``events`` scratch of
     :data:`MAX_EVENTS` floats.
     """
-    fit, ux, uy, x, y, leg_ux, leg_uy, ey = ray_frame(px, py, pz, dx, dy,
-                                                       ik_constants(p, leg))
+    fit, ux, uy = _one_ray(px, py, pz, dx, dy, p, q, leg, events)
     if not fit:
         return math.nan
-    ray_events(events, 0, 1, x, y, leg_ux, leg_uy, ey, ray_constants(p, q, leg))
     return _exit_along(px, py, pz, ux, uy, p, q, leg, tol, events, 0, 1)
 
 
@@ -371,11 +382,9 @@ def exit_distances_both_ways(px, py, pz, dx, dy, p, q, leg, tol, events, reverse
     search runs on ``reverse`` (scratch of :data:`MAX_EVENTS`) = ``-events``
     with the direction negated, and returns what its own call would.
     """
-    fit, ux, uy, x, y, leg_ux, leg_uy, ey = ray_frame(px, py, pz, dx, dy,
-                                                       ik_constants(p, leg))
+    fit, ux, uy = _one_ray(px, py, pz, dx, dy, p, q, leg, events)
     if not fit:
         return math.nan, math.nan
-    ray_events(events, 0, 1, x, y, leg_ux, leg_uy, ey, ray_constants(p, q, leg))
     for i in range(MAX_EVENTS):
         reverse[i] = -events[i]
     return (_exit_along(px, py, pz, ux, uy, p, q, leg, tol, events, 0, 1),

@@ -232,8 +232,8 @@ def exit_distances(feet, directions, p, q, table, tol, lanes, out):
                 answer_in = _test(lanes, _ANSWER_DECIDED, _ANSWER_IN, j, inside, p, q, leg)
                 next_in = _test(lanes, _NEXT_DECIDED, _NEXT_IN, j, after, p, q, leg)
                 out[leg] = exit_decided(px, py, pz, ux, uy, p, q, leg, tol, lanes,
-                                        _at(_EVENTS, j), RAY_LANES, first, second,
-                                        answer_in, next_in)
+                                        _at(_EVENTS, j), RAY_LANES, first, second, inside,
+                                        after, answer_in, next_in)
 
 
 @njit(**JIT)

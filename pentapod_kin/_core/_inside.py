@@ -86,6 +86,12 @@ def _sum_at_least(re, im, lim, lim_sin, lim_cos, guess, norm):
     return below | (near & (s >= 0.0)), near & (not abs(s) > QUICK_MARGIN * norm)
 
 
+#: Where :func:`inside_constants` puts the coxa, alpha and ``c + e`` limits
+#: and the flag that signs may decide, and how many numbers it gives a leg.
+_LIM_COXA, _LIM_ALPHA, _LIM_SUM, _LIM_QUICK = 0, 4, 8, 14
+N_INSIDE_CONSTANTS = 15
+
+
 @njit(inline="always", **JIT)
 def _limits_by_sign(x, y, sin_both, cos_alpha, re, im, guess, k, limits):
     """Whether the three angles are surely out of their limits, and whether unsure.
@@ -94,7 +100,7 @@ def _limits_by_sign(x, y, sin_both, cos_alpha, re, im, guess, k, limits):
     their conjunction. ``limits`` is :func:`inside_constants`.
     """
     th_lo, th_hi, _, _, al_lo, al_hi = k[12:]
-    c, a, u = 0, 4, 8  # where inside_constants puts the coxa, alpha and sum limits
+    c, a, u = _LIM_COXA, _LIM_ALPHA, _LIM_SUM
     norm = abs(x) + abs(y)
     th_lo_in, th_lo_unsure = _at_least(x, y, limits[c], limits[c + 1], th_lo >= 0.0, norm)
     th_hi_out, th_hi_unsure = _at_least(x, y, limits[c + 2], limits[c + 3], th_hi >= 0.0,
@@ -115,10 +121,6 @@ def _limits_by_sign(x, y, sin_both, cos_alpha, re, im, guess, k, limits):
     unsure = (th_lo_unsure | th_hi_unsure | al_lo_unsure | al_hi_unsure | sum_lo_unsure
               | sum_hi_unsure)
     return out, unsure
-
-
-#: How many numbers :func:`inside_constants` gives for a leg.
-N_INSIDE_CONSTANTS = 15
 
 
 @njit(inline="always", **JIT)
@@ -147,7 +149,7 @@ def inside_by_sign(px, py, pz, k, limits):
     """
     x, y, sin_both, cos_alpha, re, im, guess, reach = leg_geometry(px, py, pz, k)
     out, unsure = _limits_by_sign(x, y, sin_both, cos_alpha, re, im, guess, k, limits)
-    quick = limits[14] != 0.0
+    quick = limits[_LIM_QUICK] != 0.0
     return (not reach) | (quick & (out | (not unsure))), reach & (not out)
 
 
