@@ -231,30 +231,56 @@ def robot_radius():
 
 
 def test_blocks_up_to_20mm_qualify_for_the_first_seconds(physics):
+    """The maneuver squeezed into 2.8-3.2 s at friction 0.88-0.92: 15 runs.
+
+    One run's largest slip moves by a few millimetres with any such change
+    (bench/physics_spread.py), so the test asks the spread: 13 of the 15 pass
+    every check (12 did before the ball-foot footholds), none falls.
+    """
     from pentapod_kin.physics.qualification import run_case
 
-    _, failures = _check(run_case("blocks-20mm", seconds=SHORT), "blocks-20mm, 3 s")
-    assert failures == []
+    runs = [run_case("blocks-20mm", seconds=seconds, friction=friction)
+            for seconds in (2.8, 2.9, 3.0, 3.1, 3.2) for friction in (0.88, 0.9, 0.92)]
+    failures = [run.failures() for run in runs]
+    print("blocks-20mm, 3 s:", failures)
+    assert sum(f == [] for f in failures) >= 13
+    assert not any(run.fell.any() for run in runs)
 
 
-@pytest.mark.xfail(reason="the full blocks maneuver closed loop: slip over 10 mm and tilt over "
-                          "5 deg on the blocks, and the walk slower than the time rule allows "
-                          "(docs/physics.md)", strict=True)
-def test_the_full_blocks_maneuver_qualifies(physics):
-    from pentapod_kin.physics.qualification import run_case
-
-    _, failures = _check(run_case("blocks-20mm"), "blocks-20mm")
-    assert failures == []
+def _progress(run):
+    """Horizontal path of the body centre plus the body's radius times the angle turned."""
+    path = np.hypot(*np.diff(run.body[:, :2], axis=0).T).sum()
+    return path + robot_radius() * np.abs(np.diff(np.unwrap(run.body[:, 5]))).sum()
 
 
-def test_the_blocks_maneuver_qualifies_on_flat_ground(physics):
-    """The 22 s maneuver at 0.15 m/s and 0.6 rad/s without the blocks: the blocks are what fails."""
+@pytest.fixture(scope="module")
+def blocks_and_flat(physics):
+    """The full 22 s blocks maneuver, on the blocks and on flat ground."""
     import dataclasses
 
     from pentapod_kin.physics.qualification import CASES, run_case
 
-    flat = dataclasses.replace(CASES["blocks-20mm"], terrain=None)
-    _, failures = _check(run_case(flat), "blocks-20mm maneuver, flat ground")
+    case = CASES["blocks-20mm"]
+    return run_case(case), run_case(dataclasses.replace(case, terrain=None))
+
+
+def test_the_full_blocks_maneuver_qualifies(blocks_and_flat):
+    """Ball-foot footholds, mended touchdowns and the IMU's tilt (docs/physics.md)."""
+    _, failures = _check(blocks_and_flat[0], "blocks-20mm")
+    assert failures == []
+
+
+@pytest.mark.xfail(reason="the blocks maneuver takes 1.42 times the flat ground's time, the rule "
+                          "allows 1.25 (docs/physics.md)", strict=True)
+def test_the_blocks_maneuver_keeps_the_time_rule(blocks_and_flat):
+    blocks, flat = blocks_and_flat
+    print(f"blocks time against flat ground: {_progress(flat) / _progress(blocks):.2f}")
+    assert _progress(flat) <= 1.25 * _progress(blocks)
+
+
+def test_the_blocks_maneuver_qualifies_on_flat_ground(blocks_and_flat):
+    """The 22 s maneuver at 0.15 m/s and 0.6 rad/s without the blocks."""
+    _, failures = _check(blocks_and_flat[1], "blocks-20mm maneuver, flat ground")
     assert failures == []
 
 

@@ -25,7 +25,7 @@ from .._core._config import JIT, LEAF_JIT
 from .._core._exit import MAX_EVENTS
 from .._core._frames import rotation_rows, to_body
 from .._core._typed_call import TypedCall
-from ..frames import pose_rotation
+from ..frames import pose_rotation, pose_to_body
 from ..robot import Robot
 from .foothold_search import (
     STILL,
@@ -44,7 +44,18 @@ from .stability import landed_feet, margin, margin_batch
 from .swing import swing_time, swing_times
 from .walk import Walk
 
-__all__ = ["Footholds", "liftable"]
+__all__ = ["MEND_OFFSETS", "Footholds", "liftable"]
+
+
+def _mend_offsets() -> np.ndarray:
+    angles = np.arange(16) * (np.pi / 8)
+    ring = np.stack([np.cos(angles), np.sin(angles)], axis=1)
+    return np.concatenate([radius * ring for radius in np.arange(1, 8) * 0.004])
+
+
+#: Where :meth:`Footholds.mend_touchdowns` looks for ground off a block's edge,
+#: nearest first: sixteen directions at 4 to 28 mm, metres ``(112, 2)``.
+MEND_OFFSETS = _mend_offsets()
 
 @njit(**JIT)
 def liftable(p: NDArray[np.float64], leg: int, points: NDArray[np.float64], lift: float,
@@ -147,6 +158,7 @@ class Footholds:
                          np.empty(2 * params.chord_count),
                          np.empty(2 * params.chord_count, dtype=np.int64))
         self._point = np.empty(3)
+        self._ball_feet = (params.foot_radius or 0.0) > 0.0
         self._support_points: list[np.ndarray] = []
 
     def find_support_points(self, neutral: np.ndarray) -> None:
@@ -208,9 +220,48 @@ class Footholds:
         return height + self.ground.rise_along(ends[0], ends[1])
 
     def _level(self, walk: Walk, touch: np.ndarray, swing: np.ndarray) -> np.ndarray:
-        """Mask of body-frame footholds away from a block's edge once lowering starts."""
+        """Mask of body-frame footholds away from a block's edge once lowering starts.
+
+        The body is taken on at the command, or for ball feet at its planned
+        velocity: a body the limits hold back carries the target less far,
+        and a ball's foothold must be right to a few millimetres
+        (:func:`~.ground._edge_rings`). Point feet keep the command, with
+        which their walk over blocks is the faster (``docs/physics.md``).
+        """
         lowering = (1.0 - self.params.rise_fraction) * np.maximum(swing, 0.0)
-        return self.ground.level(self.ground.predict(walk.pose, walk.command, touch, lowering))
+        motion = walk.velocity if self._ball_feet else walk.command
+        return self.ground.level(self.ground.predict(walk.pose, motion, touch, lowering))
+
+    def mend_touchdowns(self, walk: Walk) -> None:
+        """Move a touchdown point, fixed as its lowering starts, off a block's edge.
+
+        A swing's target rides with the body until the foot is lowered; then
+        it is fixed in the world (:func:`~.swing.hold_in_world`), wherever the
+        body carried it, which may differ from where its foothold was checked.
+        If that point fails the edge test (:meth:`Ground.level`), it moves to
+        the nearest point of :data:`MEND_OFFSETS` around it that passes and
+        is reachable ``foothold_margin`` inside the workspace; if none does,
+        it stays (the contacts find the ground).
+        """
+        lowered = ~walk.contact & walk.active & (walk.phase >= 1.0 - self.params.rise_fraction)
+        fixed_now = np.flatnonzero(lowered & ~walk.lowered)
+        walk.lowered = lowered
+        for leg in fixed_now:
+            target = walk.target_world[leg]
+            if self.ground.level(target[None])[0]:
+                continue
+            around = np.empty((MEND_OFFSETS.shape[0], 3))
+            around[:, :2] = target[:2] + MEND_OFFSETS
+            around[:, 2] = self.ground.height(around[:, 0], around[:, 1])
+            candidates = np.flatnonzero(self.ground.level(around))
+            if candidates.size == 0:
+                continue
+            body = pose_to_body(walk.pose, around[candidates])
+            fit = np.flatnonzero(liftable(walk.leg_params, leg, body, 0.0,
+                                          self.params.foothold_margin))
+            if fit.size:
+                walk.target_world[leg] = around[candidates[fit[0]]]
+                walk.target_body[leg] = body[fit[0]]
 
     def choose(self, walk: Walk, leg: int, command: np.ndarray,
                rule: ChordRule) -> tuple[np.ndarray, float | None]:

@@ -31,6 +31,32 @@ def _as_terrain(terrain: Any) -> Terrain:
     return terrain
 
 
+def _directions(n: int) -> np.ndarray:
+    angles = np.arange(n) * (2 * np.pi / n)
+    return np.stack([np.cos(angles), np.sin(angles)], axis=1)
+
+
+def _edge_rings(ring: float, radius: float,
+                incline: bool) -> tuple[np.ndarray, np.ndarray | None]:
+    """Offsets ``(K, 2)`` a foothold's ground is sampled at: none higher, and none lower.
+
+    A point foot needs no higher ground within ``ring`` (eight directions):
+    it would land against a block's side. A ball foot of ``radius`` rests on
+    the highest ground within its radius, so it needs none higher within
+    ``radius + ring`` (two circles of sixteen), and its centre must come down
+    over the top it was meant for: no lower ground within ``ring`` (sixteen
+    directions) either, or, landing that far off, it comes down on the top's
+    edge and slides off. On an incline (no edges, and the plane itself rises
+    over a ball's reach by more than the tolerance) the point foot's test
+    serves both.
+    """
+    if radius <= 0.0 or incline:
+        return ring * _directions(8), None
+    sixteen = _directions(16)
+    outer = radius + ring
+    return np.concatenate([0.5 * outer * sixteen, outer * sixteen]), ring * sixteen
+
+
 #: A body within this of its standing pose (m, rad) needs no settling.
 SETTLED = 1e-9
 
@@ -56,8 +82,8 @@ class Ground:
         self.terrain = _as_terrain(terrain)
         self.flat = is_flat(self.terrain)
         self._params = params
-        angles = np.arange(8) * np.pi / 4
-        self._ring = params.edge_ring * np.stack([np.cos(angles), np.sin(angles)], axis=1)
+        self._higher, self._lower = _edge_rings(params.edge_ring, params.foot_radius or 0.0,
+                                                isinstance(self.terrain, _Incline))
         #: Unit normal of the ground the feet stand on (world): an incline's
         #: plane, else vertical (flat ground, and the level tops of a
         #: heightfield's cells); what ball feet roll on (:mod:`.rolling`).
@@ -129,10 +155,14 @@ class Ground:
         return max(0.0, float(above.max()))
 
     def level(self, world: np.ndarray) -> np.ndarray:
-        """Mask of world footholds ``(K, 3)`` with no higher ground (a block's edge) near them."""
-        ring = world[:, None, :2] + self._ring
-        around = self.height(ring[..., 0], ring[..., 1])
-        return around.max(axis=1) <= world[:, 2] + self._params.edge_tolerance
+        """Mask of world footholds ``(K, 3)`` away from a block's edge (see :func:`_edge_rings`)."""
+        tolerance = self._params.edge_tolerance
+        ring = world[:, None, :2] + self._higher
+        good = self.height(ring[..., 0], ring[..., 1]).max(axis=1) <= world[:, 2] + tolerance
+        if self._lower is not None:
+            ring = world[:, None, :2] + self._lower
+            good &= self.height(ring[..., 0], ring[..., 1]).min(axis=1) >= world[:, 2] - tolerance
+        return good
 
     def stance_pose(self, walk: Walk, stand_height: float, attitude: str) -> np.ndarray:
         """Body ``z, roll, pitch`` standing over the working feet once the swings land."""

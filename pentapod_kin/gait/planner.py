@@ -406,6 +406,9 @@ command_timeout, touchdown_speed : optional
         level = self._ground.flat
         if not (level or w.all_down()):
             hold_in_world(w, self._ground, rise)
+            if self._foot_radius > 0.0:
+                # a ball's landing point matters to a few millimetres on blocks
+                self._footholds.mend_touchdowns(w)
         w.margin = self._swing_tick.call(
             w.leg_params, w.pose, w.feet, w.swing_body, w.contact, w.phase, w.target_body,
             w.target_world, w.start_z, w.swing_lift, self._du_max, w.angles, self._max_step,

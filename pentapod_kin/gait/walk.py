@@ -89,6 +89,9 @@ class Walk:
     height_error : ndarray, shape (n,)
         Height (world z) each stance foot is still to be moved to where the
         measured tilt put it at touchdown (:mod:`~pentapod_kin.gait.tilt`).
+    lowered : ndarray of bool, shape (n,)
+        Swings whose touchdown point was fixed in the world by the last
+        :meth:`Footholds.mend_touchdowns <.footholds.Footholds.mend_touchdowns>`.
     com_body : ndarray, shape (3,)
         The centre of mass in the body frame: :data:`BODY_ORIGIN`, or another
         array the crawl puts in its place (from its legs,
@@ -120,6 +123,7 @@ class Walk:
         self.posed = False
         self.com_body = BODY_ORIGIN
         self.height_error = np.zeros(n)
+        self.lowered = np.zeros(n, dtype=np.bool_)
 
     def feet_body(self) -> np.ndarray:
         """Feet in the body frame."""

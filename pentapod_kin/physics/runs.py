@@ -29,7 +29,7 @@ from ..gait import GaitParams, Planner, Trajectory
 from ..gait.planner import _as_params
 from ..gait.simulate import _as_commands, max_ticks
 from ..robot import Robot
-from ..terrain import Terrain
+from ..terrain import Terrain, _Heightfield
 from .compliance import Compliance
 from .results import PhysicsRun
 from .scene import CONTACT_TIME, build_scene
@@ -142,9 +142,11 @@ def closed_loop(robot: Robot, commands: Any, dt: float = 0.01, *, servo: Any = N
     tilt : bool, optional
         Give the planner the measured roll and pitch (an IMU), by which it
         places the feet that touch down (``Planner.step(tilt=...)``). By
-        default when crawling (``disabled_legs`` given): the crawl, rocking
-        over three feet, would otherwise plan on the tilts it landed in; the
-        walk levels with it too, but goes slower (``docs/physics.md``).
+        default when crawling (``disabled_legs`` given) and on a heightfield
+        (blocks): the crawl, rocking over three feet, and the walk, its feet
+        touching down on blocks of different heights, would otherwise plan on
+        the tilts they landed in. On flat ground and an incline the walk
+        levels with it too, but goes slower (``docs/physics.md``).
     compliance : bool, default False
         Command each stance joint past its planned angle by the static
         deflection of its servo under the leg's share of the weight
@@ -179,7 +181,7 @@ def closed_loop(robot: Robot, commands: Any, dt: float = 0.01, *, servo: Any = N
                          f"of shape {fresh.shape}")
     dt = positive(dt, "dt")
     if tilt is None:
-        tilt = bool(options.get("disabled_legs"))
+        tilt = bool(options.get("disabled_legs")) or isinstance(terrain, _Heightfield)
     elif not isinstance(tilt, bool):
         raise TypeError(f"tilt must be a bool or None, got {tilt!r:.60}")
     if not isinstance(compliance, bool):
