@@ -122,7 +122,9 @@ class GaitParams:
         that props up the body so that a stuck leg can lift.
     edge_ring, edge_tolerance : float or None, scaled 0.04 L, 0.008 L [10, 2 mm]
         A foothold needs no ground higher than itself by ``edge_tolerance``
-        within ``edge_ring`` of it (not at the foot of a block's edge).
+        within ``edge_ring`` of it (not at the foot of a block's edge); for
+        ball feet (``foot_radius``), none higher within ``foot_radius +
+        edge_ring`` and none lower within ``edge_ring`` (not on a top's rim).
     bisections : int, default 12
         Bisection rounds when a tick's body motion or swing progress must
         shrink (``2**-bisections`` of the asked motion).
