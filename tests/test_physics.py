@@ -208,7 +208,12 @@ def test_the_full_incline_maneuver_qualifies(physics):
 
 
 def test_the_qualification_limits_the_bodys_acceleration(physics):
-    """A start in one tick slips the incline's lightly loaded feet over 10 mm (docs/physics.md)."""
+    """The body speeds up at most at the limit, and the incline qualifies at three frictions.
+
+    Without the limit the incline's largest stance slip went over 10 mm
+    (a start in one tick) until swings came down fast to the touchdown
+    height; now the limit narrows the spread (docs/physics.md).
+    """
     from pentapod_kin.physics.qualification import CASES, MAX_ACCELERATION, run_case
 
     case = CASES["incline-10pct"]
@@ -216,14 +221,9 @@ def test_the_qualification_limits_the_bodys_acceleration(physics):
     speed = np.hypot(*np.diff(run.planned_body[:, :2], axis=0).T) / run.dt
     assert np.diff(speed).max() <= MAX_ACCELERATION * run.dt + 1e-9
     # one run's largest slip moves by a millimetre or two with the friction, so three
-    # (bench/physics_spread.py runs more): limited, all qualify; unlimited, some do not
-    limited, unlimited = [], []
+    # (bench/physics_spread.py runs more)
     for friction in (0.88, 0.9, 0.92):
-        limited.append(run_case(case, friction=friction).summary()["slip_max_mm"])
-        free = physics.closed_loop(pk.Robot(), case.commands(), terrain=case.terrain,
-                                   friction=friction)
-        unlimited.append(free.summary()["slip_max_mm"])
-    assert max(limited) <= 10 < max(unlimited)
+        assert run_case(case, friction=friction).failures() == []
 
 
 def robot_radius():
@@ -265,14 +265,13 @@ def blocks_and_flat(physics):
 
 
 def test_the_full_blocks_maneuver_qualifies(blocks_and_flat):
-    """Ball-foot footholds, mended touchdowns and the IMU's tilt (docs/physics.md)."""
+    """Ball-foot footholds, mended touchdowns, the IMU's tilt and the touchdown height."""
     _, failures = _check(blocks_and_flat[0], "blocks-20mm")
     assert failures == []
 
 
-@pytest.mark.xfail(reason="the blocks maneuver takes 1.42 times the flat ground's time, the rule "
-                          "allows 1.25 (docs/physics.md)", strict=True)
 def test_the_blocks_maneuver_keeps_the_time_rule(blocks_and_flat):
+    """Within 25% of the flat ground's time: the body's path and turn in the same 22 s."""
     blocks, flat = blocks_and_flat
     print(f"blocks time against flat ground: {_progress(flat) / _progress(blocks):.2f}")
     assert _progress(flat) <= 1.25 * _progress(blocks)

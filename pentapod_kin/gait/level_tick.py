@@ -55,5 +55,6 @@ def level_tick(p: _F, pose: _F, twist: _F, settle: _F, offset: _F, step: _F, dt:
                         new_pose, angles, velocity, floats, bools, hull)
     margin = swing_tick(read_p, new_pose, feet, swing_body, contact, phase, target_body,
                         target_world, start_z, swing_lift, du_max, prev, max_step, np.inf,
-                        active, rise, bisections, True, new_pose[0], new_pose[1], angles, hull)
+                        np.inf, active, rise, bisections, True, new_pose[0], new_pose[1], angles,
+                        hull)
     return scale, margin

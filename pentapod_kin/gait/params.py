@@ -34,6 +34,7 @@ RELATIVE: Mapping[str, float] = MappingProxyType({
     "lift_height": 0.12,          # 30 mm
     "foothold_margin": 0.02,      # 5 mm
     "touchdown_speed": 0.4,       # 0.1 m/s
+    "touchdown_height": 0.02,     # 5 mm
     "lookahead_step": 0.02,       # 5 mm
     "lookahead_tolerance": 4e-5,  # 0.01 mm
     "chord_span": 0.16,           # 40 mm
@@ -92,9 +93,13 @@ class GaitParams:
         Command watchdog, seconds: without a fresh command the last one goes
         on this long after it arrived; then the body stops, feet down.
     touchdown_speed : float or None, scaled 0.4 L/s [0.1 m/s]
-        With measured contacts, the fastest a swing foot is lowered, and the
-        speed at which one that reached its foothold without a contact goes
-        on down.
+        With measured contacts, the fastest a swing foot is lowered within
+        ``touchdown_height`` of its foothold, and the speed at which one that
+        reached its foothold without a contact goes on down.
+    touchdown_height : float or None, scaled 0.02 L [5 mm]
+        With measured contacts, how high above its foothold a swing foot
+        being lowered slows to ``touchdown_speed``; above it the foot comes
+        down as fast as its swing and the servos go.
     rise_fraction : float, default 0.15
         Fraction of a swing spent rising to full height before the foot moves
         horizontally, and lowering after it stops (in (0, 0.5)).
@@ -202,6 +207,7 @@ class GaitParams:
     attitude: str = "level"
     command_timeout: float = 0.25
     touchdown_speed: float | None = None
+    touchdown_height: float | None = None
     rise_fraction: float = 0.15
     swing_samples: int = 36
     low_lift: float = 0.5
@@ -307,6 +313,7 @@ if TYPE_CHECKING:
         lift_height: float
         foothold_margin: float
         touchdown_speed: float
+        touchdown_height: float
         swing_band: float
         lookahead_step: float
         lookahead_tolerance: float
@@ -371,6 +378,7 @@ _RULES: dict[str, Callable[[Any, str], Any]] = {
     "attitude": _attitude,
     "command_timeout": non_negative,
     "touchdown_speed": _positive_length,
+    "touchdown_height": _length,
     "rise_fraction": _rise,
     "swing_samples": _count,
     "low_lift": _fraction,

@@ -89,12 +89,13 @@ def swing_point(u0: float, u1: float, x: float, y: float, z: float, tx: float, t
 @njit(**LEAF_JIT)
 def swing_advance(p: _F, leg: int, u0: float, high: float, x: float, y: float, z: float,
                   tx: float, ty: float, tz: float, z0: float, lift: float, direct: bool,
-                  prev: _F, max_step: float, max_drop: float, rise: float, bisections: int,
-                  angles: _F) -> tuple[float, float, float, float]:
+                  prev: _F, max_step: float, max_drop: float, slow_above: float, rise: float,
+                  bisections: int, angles: _F) -> tuple[float, float, float, float]:
     """Largest phase step in ``[0, high]`` the servos allow, and the foot there.
 
     Along the swing path, or (``direct``) straight at the target; in the
-    second half of the swing the foot drops at most ``max_drop``. Writes the leg's angles for the
+    second half of the swing the foot drops at most ``max_drop`` a step to
+    below ``slow_above`` over the target. Writes the leg's angles for the
     step found.
     """
     lowering = u0 >= 0.5
@@ -107,7 +108,7 @@ def swing_advance(p: _F, leg: int, u0: float, high: float, x: float, y: float, z
             nx, ny, nz = x + (tx - x) * g, y + (ty - y) * g, z + (tz - z) * g
         else:
             nx, ny, nz = swing_point(u0, u0 + du, x, y, z, tx, ty, tz, z0, lift, rise)
-        if (not (lowering and z - nz > max_drop)
+        if (not (lowering and z - nz > max_drop and nz < tz + slow_above)
                 and solve_within(p, leg, nx, ny, nz, prev, max_step, angles)):
             # the last success (the largest step) wrote this foot's angles
             low = du
@@ -122,8 +123,8 @@ def swing_advance(p: _F, leg: int, u0: float, high: float, x: float, y: float, z
 @njit(**LEAF_JIT)
 def swing_kernel(p: _F, pose: _F, feet: _F, swing_body: _F, contact: _B, phase: _F,
                  target_body: _F, start_z: _F, lift: _F, du_max: float, prev: _F,
-                 max_step: float, max_drop: float, active: _B, rise: float, bisections: int,
-                 angles: _F) -> None:
+                 max_step: float, max_drop: float, slow_above: float, active: _B, rise: float,
+                 bisections: int, angles: _F) -> None:
     """Advance every swing foot as far along its path as the servos allow.
 
     Swing feet move in the body frame; their world positions are then put at
@@ -135,7 +136,8 @@ def swing_kernel(p: _F, pose: _F, feet: _F, swing_body: _F, contact: _B, phase: 
     back over its world position of the last tick (``feet``), if the servos
     allow, so it leaves and meets the ground straight up and down while the
     body moves on. A foot coming down
-    drops at most ``max_drop`` a tick. A leg not ``active`` (disabled) is
+    drops at most ``max_drop`` a tick once within ``slow_above`` of its
+    target. A leg not ``active`` (disabled) is
     carried by the body at ``swing_body``. With posed parameters ``p`` a
     foot that finds no step keeps its place in the body frame, its angles
     solved anew.
@@ -165,11 +167,12 @@ def swing_kernel(p: _F, pose: _F, feet: _F, swing_body: _F, contact: _B, phase: 
                 x, y, z = hx, hy, hz
         high = min(du_max, 1.0 - u0)
         du, x, y, z = swing_advance(p, leg, u0, high, x, y, z, tx, ty, tz, start_z[leg],
-                                    lift[leg], False, prev, max_step, max_drop, rise,
+                                    lift[leg], False, prev, max_step, max_drop, slow_above, rise,
                                     bisections, angles)
         if du == 0.0:
             du, x, y, z = swing_advance(p, leg, u0, high, x, y, z, tx, ty, tz, start_z[leg],
-                                        lift[leg], True, prev, max_step, max_drop, rise,
+                                        lift[leg], True, prev, max_step, max_drop, slow_above,
+                                        rise,
                                         bisections, angles)
         swing_body[leg, 0], swing_body[leg, 1], swing_body[leg, 2] = x, y, z
         u = u0 + du
@@ -321,8 +324,8 @@ def _masks(walk: Walk, rise: float) -> tuple[np.ndarray, np.ndarray, int]:
 @njit(**LEAF_JIT)
 def swing_tick(p: _F, pose: _F, feet: _F, swing_body: _F, contact: _B, phase: _F,
                target_body: _F, target_world: _F, start_z: _F, lift: _F, du_max: float,
-               prev: _F, max_step: float, max_drop: float, active: _B, rise: float,
-               bisections: int, level: bool, cx: float, cy: float, angles: _F,
+               prev: _F, max_step: float, max_drop: float, slow_above: float, active: _B,
+               rise: float, bisections: int, level: bool, cx: float, cy: float, angles: _F,
                hull: _F) -> float:
     """Move the swings for one tick in one call; return the stability margin after it.
 
@@ -337,7 +340,7 @@ def swing_tick(p: _F, pose: _F, feet: _F, swing_body: _F, contact: _B, phase: _F
     if level:
         hold_on_level_ground(pose, contact, active, phase, rise, target_body, target_world)
     swing_kernel(p, pose, feet, swing_body, contact, phase, target_body, start_z, lift, du_max,
-                 prev, max_step, max_drop, active, rise, bisections, angles)
+                 prev, max_step, max_drop, slow_above, active, rise, bisections, angles)
     return margin_into(feet, contact, cx, cy, hull)
 
 
