@@ -47,10 +47,9 @@ FORMER_CONSTANTS = {
 
 def test_defaults_reproduce_the_former_constants_exactly():
     params = GaitParams().for_robot(ROBOT)
-    # posing's speed and the touchdown height came after the constants became fields; the
-    # crawl's sway went from 0.1 to 0.125 m/s when the default servo speed fell to 90% of a
-    # DS3218's rated speed
-    assert set(FORMER_CONSTANTS) == set(RELATIVE) - {"pose_speed", "touchdown_height"}
+    # posing's speed came after the constants became fields; the crawl's sway went from
+    # 0.1 to 0.125 m/s when the default servo speed fell to 90% of a DS3218's rated speed
+    assert set(FORMER_CONSTANTS) == set(RELATIVE) - {"pose_speed"}
     for name, value in FORMER_CONSTANTS.items():
         assert getattr(params, name) == value, name
     assert GaitParams.crawl().for_robot(ROBOT).min_margin == 0.005

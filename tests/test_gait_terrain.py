@@ -11,6 +11,7 @@ from hypothesis import strategies as st
 import pentapod_kin as pk
 from pentapod_kin import terrain
 from pentapod_kin.gait import (
+    GaitParams,
     Planner,
     Trajectory,
     simulate,
@@ -229,6 +230,34 @@ def test_measured_contacts_put_feet_on_unknown_ground(seed):
     assert traj.feet[..., 2][traj.contact].min() < -0.005
     assert traj.feet[..., 2][traj.contact].max() > 0.005
     assert np.hypot(*traj.body[-1, :2]) > 0.8
+
+
+def _lowering_drops(traj):
+    """Per swing tick in the second half of a swing: the foot's drop and its height after."""
+    swing = ~traj.contact[1:] & (traj.phase[1:] >= 0.5) & (traj.phase[:-1] >= 0.5)
+    drop = traj.feet[:-1, :, 2] - traj.feet[1:, :, 2]
+    return drop[swing], traj.feet[1:, :, 2][swing]
+
+
+def test_a_touchdown_height_lowers_fast_until_near_the_foothold():
+    """Known flat ground: fast down to 5 mm over it, then no faster than the touchdown speed."""
+    flat = terrain.flat()
+    slow_step = GaitParams().for_robot(ROBOT).touchdown_speed * DT + 1e-12
+    felt = run_with_foot_switches(Planner(ROBOT, DT), flat, (0.1, 0.0, 0.0), 300)
+    fast = run_with_foot_switches(Planner(ROBOT, DT, params=GaitParams(touchdown_height=0.005)),
+                                  flat, (0.1, 0.0, 0.0), 300)
+    drop, _ = _lowering_drops(felt)
+    assert drop.max() <= slow_step  # None: felt for over the whole second half
+    drop, height = _lowering_drops(fast)
+    assert drop.max() > 2 * slow_step
+    assert drop[height < 0.005 - 1e-12].max() <= slow_step
+    assert fast.body[-1, 0] > felt.body[-1, 0] + 0.01  # the swings no longer hold the body back
+
+
+def test_a_negative_touchdown_height_is_refused():
+    with pytest.raises(ValueError, match=r"touchdown_height must be a non-negative finite "
+                                         r"number, got -0\.001"):
+        GaitParams(touchdown_height=-0.001)
 
 
 def test_contacts_must_be_a_bool_mask():

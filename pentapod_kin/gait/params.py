@@ -34,7 +34,6 @@ RELATIVE: Mapping[str, float] = MappingProxyType({
     "lift_height": 0.12,          # 30 mm
     "foothold_margin": 0.02,      # 5 mm
     "touchdown_speed": 0.4,       # 0.1 m/s
-    "touchdown_height": 0.02,     # 5 mm
     "lookahead_step": 0.02,       # 5 mm
     "lookahead_tolerance": 4e-5,  # 0.01 mm
     "chord_span": 0.16,           # 40 mm
@@ -93,13 +92,9 @@ class GaitParams:
         Command watchdog, seconds: without a fresh command the last one goes
         on this long after it arrived; then the body stops, feet down.
     touchdown_speed : float or None, scaled 0.4 L/s [0.1 m/s]
-        With measured contacts, the fastest a swing foot is lowered within
-        ``touchdown_height`` of its foothold, and the speed at which one that
-        reached its foothold without a contact goes on down.
-    touchdown_height : float or None, scaled 0.02 L [5 mm]
-        With measured contacts, how high above its foothold a swing foot
-        being lowered slows to ``touchdown_speed``; above it the foot comes
-        down as fast as its swing and the servos go.
+        With measured contacts, the fastest a swing foot is lowered (within
+        ``touchdown_height`` of its foothold, if set), and the speed at which
+        one that reached its foothold without a contact goes on down.
     rise_fraction : float, default 0.15
         Fraction of a swing spent rising to full height before the foot moves
         horizontally, and lowering after it stops (in (0, 0.5)).
@@ -181,6 +176,15 @@ class GaitParams:
         radius (the exports' sphere: ``models.mass.geometry(robot).foot_radius``);
         :func:`pentapod_kin.physics.closed_loop` fills None with the
         simulated foot's.
+    touchdown_height : float or None, default None
+        With measured contacts, the height over its foothold, metres, above
+        which a swing foot being lowered comes down as fast as its swing and
+        the servos go, slowing to ``touchdown_speed`` only below it. For a
+        map of the ground trusted to that height: a foot meeting ground
+        higher than the map says hits it at the swing's speed. None: every
+        foot feels for the ground at ``touchdown_speed`` over the whole
+        second half of its swing, as a planner must that does not know the
+        ground.
     fractions : mapping of str to float, default :data:`RELATIVE`
         The fraction of ``L`` that :meth:`for_robot` gives each scaled field
         left None (names missing from the mapping keep their default).
@@ -207,7 +211,6 @@ class GaitParams:
     attitude: str = "level"
     command_timeout: float = 0.25
     touchdown_speed: float | None = None
-    touchdown_height: float | None = None
     rise_fraction: float = 0.15
     swing_samples: int = 36
     low_lift: float = 0.5
@@ -238,6 +241,7 @@ class GaitParams:
     pose_rate: float = 0.5
     max_acceleration: float | None = None
     foot_radius: float | None = None
+    touchdown_height: float | None = None
     fractions: Mapping[str, float] = field(default_factory=lambda: RELATIVE, hash=False)
 
     def __post_init__(self) -> None:
@@ -313,7 +317,6 @@ if TYPE_CHECKING:
         lift_height: float
         foothold_margin: float
         touchdown_speed: float
-        touchdown_height: float
         swing_band: float
         lookahead_step: float
         lookahead_tolerance: float
@@ -378,7 +381,6 @@ _RULES: dict[str, Callable[[Any, str], Any]] = {
     "attitude": _attitude,
     "command_timeout": non_negative,
     "touchdown_speed": _positive_length,
-    "touchdown_height": _length,
     "rise_fraction": _rise,
     "swing_samples": _count,
     "low_lift": _fraction,
@@ -409,9 +411,10 @@ _RULES: dict[str, Callable[[Any, str], Any]] = {
     "pose_rate": positive,
     "max_acceleration": positive,
     "foot_radius": _length,
+    "touchdown_height": _length,
 }
 
-#: Fields that may stay None (no limit, point feet), not scaled.
-_OPTIONAL = frozenset({"max_acceleration", "foot_radius"})
+#: Fields that may stay None (no limit, point feet, feeling all the way down), not scaled.
+_OPTIONAL = frozenset({"max_acceleration", "foot_radius", "touchdown_height"})
 
 assert set(_RULES) | {"fractions"} == {f.name for f in dataclasses.fields(GaitParams)}

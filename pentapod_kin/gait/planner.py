@@ -412,8 +412,9 @@ command_timeout, touchdown_speed : optional
         w.margin = self._swing_tick.call(
             w.leg_params, w.pose, w.feet, w.swing_body, w.contact, w.phase, w.target_body,
             w.target_world, w.start_z, w.swing_lift, self._du_max, w.angles, self._max_step,
-            math.inf if sensed is None else p.touchdown_speed * self._dt, p.touchdown_height,
-            w.active, rise, p.bisections, level, *w.com(), self._next_angles, self._hull,
+            math.inf if sensed is None else p.touchdown_speed * self._dt,
+            math.inf if p.touchdown_height is None else p.touchdown_height, w.active, rise,
+            p.bisections, level, *w.com(), self._next_angles, self._hull,
         )
         w.angles, self._next_angles = self._next_angles, w.angles
         if sensed is not None:

@@ -35,10 +35,21 @@ from .results import PhysicsRun
 from .scene import CONTACT_TIME, build_scene
 from .simulation import Recorder
 
-__all__ = ["closed_loop", "open_loop"]
+__all__ = ["TOUCHDOWN_HEIGHT", "closed_loop", "open_loop"]
 
 #: Time the robot stands on its servos before the commanded motion starts, seconds.
 SETTLE_TIME = 0.3
+
+#: How high over its foothold a swing foot slows to the touchdown speed in the
+#: closed loop, metres (:attr:`GaitParams.touchdown_height
+#: <pentapod_kin.gait.GaitParams>`, where a gait leaves it None). The simulated
+#: ground is the planner's map exactly, so a foot need feel for it only over
+#: the last few millimetres. Felt for at 0.1 m/s over the whole second half of
+#: every swing (30-50 mm over blocks), the swings held the body back: the
+#: blocks took 1.42 times the flat ground's time. 5 mm keeps every spread of
+#: ``bench/physics_spread.py`` within the limits (10 and 20 mm slip more on the
+#: incline, 2.5 mm falls more on the blocks: :doc:`/physics`).
+TOUCHDOWN_HEIGHT = 0.005
 
 
 def _result(rec: Recorder, planned_body: np.ndarray, commanded: np.ndarray,
@@ -106,12 +117,19 @@ def _planned_step(before: np.ndarray, after: np.ndarray, path: np.ndarray) -> np
     return out
 
 
-def _rolling_feet(robot: Robot, radius: float, options: dict[str, Any]) -> dict[str, Any]:
-    """Planner options whose gait rolls the simulated ball feet (``foot_radius``) if unset."""
+def _simulated_feet(robot: Robot, radius: float, options: dict[str, Any]) -> dict[str, Any]:
+    """Planner options for the simulated feet where the gait leaves them unset.
+
+    Its ball feet roll (``foot_radius``), and swings slow to the touchdown
+    speed only :data:`TOUCHDOWN_HEIGHT` over their footholds
+    (``touchdown_height``): the simulated ground is the planner's map.
+    """
     disabled = leg_indices(options.get("disabled_legs", ()), robot.n_legs)
     params: GaitParams = _as_params(robot, options.get("params"), disabled, {})
     if params.foot_radius is None:
         params = params.replace(foot_radius=radius)
+    if params.touchdown_height is None:
+        params = params.replace(touchdown_height=TOUCHDOWN_HEIGHT)
     return {**options, "params": params}
 
 
@@ -158,7 +176,8 @@ def closed_loop(robot: Robot, commands: Any, dt: float = 0.01, *, servo: Any = N
         (``params``, ``disabled_legs``, the option fields). A ``params``
         whose ``foot_radius`` is None (the default) plans for the simulated
         ball feet, of the scene's foot radius: they roll
-        (:mod:`pentapod_kin.gait.rolling`).
+        (:mod:`pentapod_kin.gait.rolling`); one whose ``touchdown_height`` is
+        None has it :data:`TOUCHDOWN_HEIGHT`.
 
     Returns
     -------
@@ -188,7 +207,7 @@ def closed_loop(robot: Robot, commands: Any, dt: float = 0.01, *, servo: Any = N
         raise TypeError(f"compliance must be a bool, got {compliance!r:.60}")
     scene = build_scene(robot, servo, terrain=terrain, friction=friction,
                         contact_time=contact_time)
-    planner = Planner(robot, dt, terrain=terrain, **_rolling_feet(robot, scene.foot_radius,
+    planner = Planner(robot, dt, terrain=terrain, **_simulated_feet(robot, scene.foot_radius,
                                                                   options))
     rec = Recorder(scene, c.shape[0], dt)
     rows = c.shape[0] + 1
