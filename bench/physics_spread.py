@@ -10,9 +10,12 @@ the full 10% incline maneuver at friction 0.88, 0.9 and 0.92 and 0.98, 1 and
 the same frictions, and prints how many runs keep the largest stance slip
 within 10 mm, their median, and how many fell (anything but a foot touched
 the ground). ``--compliance`` feeds the servos' static deflection forward
-(``closed_loop(..., compliance=True)``)::
+(``closed_loop(..., compliance=True)``); ``--touchdown-height H`` lowers the
+swings fast to ``H`` metres over their footholds instead of the closed loop's
+``TOUCHDOWN_HEIGHT`` (1 is the whole lowering, as before it: a swing never
+starts a metre up)::
 
-    python bench/physics_spread.py [none 1 2 ...] [--compliance]
+    python bench/physics_spread.py [none 1 2 ...] [--compliance] [--touchdown-height H]
 """
 
 import sys
@@ -45,10 +48,10 @@ def spread(label, params, compliance=False):
     return np.array([r["slip_max_mm"] for r in runs]), sum(r["fell"] for r in runs)
 
 
-def main(limits, compliance=False):
+def main(limits, compliance=False, touchdown_height=None):
     for limit in limits:
         accel = None if limit == "none" else float(limit)
-        params = GaitParams(max_acceleration=accel)
+        params = GaitParams(max_acceleration=accel, touchdown_height=touchdown_height)
         for label in VARIANTS:
             s, fell = spread(label, params, compliance)
             ok = int((s <= LIMITS["slip_max_mm"]).sum())
@@ -58,6 +61,11 @@ def main(limits, compliance=False):
 
 
 if __name__ == "__main__":
-    flags = {"--compliance"}
-    limits = [a for a in sys.argv[1:] if a not in flags]
-    main(limits or ["none", "1", "2"], "--compliance" in sys.argv[1:])
+    args = sys.argv[1:]
+    height = None
+    if "--touchdown-height" in args:
+        at = args.index("--touchdown-height")
+        height = float(args[at + 1])
+        del args[at:at + 2]
+    limits = [a for a in args if a != "--compliance"]
+    main(limits or ["none", "1", "2"], "--compliance" in args, height)
