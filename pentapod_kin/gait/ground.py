@@ -32,6 +32,7 @@ def _as_terrain(terrain: Any) -> Terrain:
 
 
 def _directions(n: int) -> np.ndarray:
+    """``n`` unit vectors ``(n, 2)`` evenly round the circle, the first along x."""
     angles = np.arange(n) * (2 * np.pi / n)
     return np.stack([np.cos(angles), np.sin(angles)], axis=1)
 

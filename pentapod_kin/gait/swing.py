@@ -172,8 +172,7 @@ def swing_kernel(p: _F, pose: _F, feet: _F, swing_body: _F, contact: _B, phase: 
         if du == 0.0:
             du, x, y, z = swing_advance(p, leg, u0, high, x, y, z, tx, ty, tz, start_z[leg],
                                         lift[leg], True, prev, max_step, max_drop, slow_above,
-                                        rise,
-                                        bisections, angles)
+                                        rise, bisections, angles)
         swing_body[leg, 0], swing_body[leg, 1], swing_body[leg, 2] = x, y, z
         u = u0 + du
         if u >= 1.0 - 1e-12:

@@ -46,9 +46,11 @@ SETTLE_TIME = 0.3
 #: ground is the planner's map exactly, so a foot need feel for it only over
 #: the last few millimetres. Felt for at 0.1 m/s over the whole second half of
 #: every swing (30-50 mm over blocks), the swings held the body back: the
-#: blocks took 1.42 times the flat ground's time. 5 mm keeps every spread of
-#: ``bench/physics_spread.py`` within the limits (10 and 20 mm slip more on the
-#: incline, 2.5 mm falls more on the blocks: :doc:`/physics`).
+#: blocks took 1.42 times the flat ground's time. At 5 mm, in
+#: ``bench/physics_spread.py 1``, all nine incline runs and all nine 22 s
+#: blocks runs keep within 10 mm of slip (one blocks run falls), and 13 of the
+#: fifteen 3 s blocks runs; 10 and 20 mm slip more on the incline and the
+#: blocks, 2.5 mm falls more on the blocks (:doc:`/physics`).
 TOUCHDOWN_HEIGHT = 0.005
 
 
