@@ -16,8 +16,7 @@ deflection forward (``closed_loop(..., compliance=True)``).
 """
 
 import argparse
-
-import numpy as np
+import dataclasses
 
 import pentapod_kin as pk
 from pentapod_kin.physics.qualification import CASES, run_case
@@ -25,12 +24,6 @@ from pentapod_kin.physics.qualification import CASES, run_case
 COLUMNS = ("case", "planned", "achieved", "heading err deg", "roll/pitch deg",
            "slip max/median mm", "tracking deg", "peak torque N m", "stall stance s",
            "overspeed share", "result")
-
-
-def progress(run):
-    """Horizontal path of the body centre plus body radius times the angle turned, metres."""
-    path = np.hypot(*np.diff(run.body[:, :2], axis=0).T).sum()
-    return path + 0.1 * np.abs(np.diff(np.unwrap(run.body[:, 5]))).sum()
 
 
 def row(name, run):
@@ -59,12 +52,12 @@ def main(servos, servo_speed=None, compliance=False):
             run = run_case(name, servo, robot=robot, compliance=compliance)
             print(row(name, run), flush=True)
             if name == "blocks-20mm":
-                flat = run_case(CASES[name].__class__(name, CASES[name].segments,
-                                                      CASES[name].seconds), servo, robot=robot,
-                                compliance=compliance)
+                flat = run_case(dataclasses.replace(CASES[name], terrain=None), servo,
+                                robot=robot, compliance=compliance)
                 # which of the blocks' failures the maneuver has without the blocks
                 checks = ", ".join(flat.failures()) or "pass"
-                print(f"|  blocks time against flat ground: {progress(flat) / progress(run):.2f}"
+                ratio = flat.progress(robot.body_radius) / run.progress(robot.body_radius)
+                print(f"|  blocks time against flat ground: {ratio:.2f}"
                       f" (the rule: at most 1.25); the maneuver on flat ground: {checks} |",
                       flush=True)
 

@@ -188,7 +188,7 @@ def test_the_default_robot_qualifies_in_physics(physics, name):
         assert abs(s["heading_error_deg"]) <= 5
         # 100 mm/s less the start-up (about a second at half speed: the first steps with
         # joints at 90% of a DS3218's rated speed and the body's acceleration limited);
-        # bench/qualify_physics.py walks 10 s: 0.857-0.996 m planned, 0.850-0.997 m achieved
+        # bench/qualify_physics.py walks 10 s: 0.862-0.996 m planned, 0.854-0.994 m achieved
         assert s["planned_distance_m"] / SHORT >= 0.07
     if name.startswith("turn"):
         assert abs(s["achieved_turn_deg"] - s["planned_turn_deg"]) <= 5
@@ -249,12 +249,6 @@ def test_blocks_up_to_20mm_qualify_for_the_first_seconds(physics):
     assert not any(run.fell.any() for run in runs)
 
 
-def _progress(run):
-    """Horizontal path of the body centre plus the body's radius times the angle turned."""
-    path = np.hypot(*np.diff(run.body[:, :2], axis=0).T).sum()
-    return path + robot_radius() * np.abs(np.diff(np.unwrap(run.body[:, 5]))).sum()
-
-
 @pytest.fixture(scope="module")
 def blocks_and_flat(physics):
     """The full 22 s blocks maneuver, on the blocks and on flat ground."""
@@ -274,9 +268,9 @@ def test_the_full_blocks_maneuver_qualifies(blocks_and_flat):
 
 def test_the_blocks_maneuver_keeps_the_time_rule(blocks_and_flat):
     """Within 25% of the flat ground's time: the body's path and turn in the same 22 s."""
-    blocks, flat = blocks_and_flat
-    print(f"blocks time against flat ground: {_progress(flat) / _progress(blocks):.2f}")
-    assert _progress(flat) <= 1.25 * _progress(blocks)
+    blocks, flat = (run.progress(robot_radius()) for run in blocks_and_flat)
+    print(f"blocks time against flat ground: {flat / blocks:.2f}")
+    assert flat <= 1.25 * blocks
 
 
 def test_the_blocks_maneuver_qualifies_on_flat_ground(blocks_and_flat):
@@ -308,7 +302,7 @@ def test_the_crawl_qualifies(physics, leg):
     s, failures = _check(run_case(f"crawl-leg{leg}"), f"crawl-leg{leg}")
     assert failures == []
     assert s["overspeed_tick_share"] == 0.0
-    # bench/qualify_physics.py: 0.24-0.40 m planned in the 8 s (the walk's 1 m/s^2 and
+    # bench/qualify_physics.py: 0.33-0.50 m planned in the 8 s (the walk's 1 m/s^2 and
     # the planner's sway would cover more, and slip over the 3 mm median)
     assert s["planned_distance_m"] >= 0.2
 

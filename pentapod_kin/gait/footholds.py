@@ -241,8 +241,11 @@ class Footholds:
         If that point fails the edge test (:meth:`Ground.level`), it moves to
         the nearest point of :data:`MEND_OFFSETS` around it that passes and
         is reachable ``foothold_margin`` inside the workspace; if none does,
-        it stays (the contacts find the ground).
+        it stays (the contacts find the ground). Only for ball feet, whose
+        landing point matters to a few millimetres; point feet keep theirs.
         """
+        if not self._ball_feet:
+            return
         lowered = ~walk.contact & walk.active & (walk.phase >= 1.0 - self.params.rise_fraction)
         fixed_now = np.flatnonzero(lowered & ~walk.lowered)
         walk.lowered = lowered

@@ -352,7 +352,7 @@ command_timeout, touchdown_speed : optional
 
     def _tick(self, command: np.ndarray | None, sensed: np.ndarray | None,
               offset: np.ndarray | None, tilt: np.ndarray | None) -> None:
-        """Run one tick of :meth:`advance`, for point feet (no roll)."""
+        """Run one tick of :meth:`advance` but the ball feet's roll."""
         w, p, rise, posing = self._walk, self._params, self._params.rise_fraction, self._posing
         command = self._watchdog.follow(command, self.t)
         if offset is not None:
@@ -406,9 +406,7 @@ command_timeout, touchdown_speed : optional
         level = self._ground.flat
         if not (level or w.all_down()):
             hold_in_world(w, self._ground, rise)
-            if self._foot_radius > 0.0:
-                # a ball's landing point matters to a few millimetres on blocks
-                self._footholds.mend_touchdowns(w)
+            self._footholds.mend_touchdowns(w)
         w.margin = self._swing_tick.call(
             w.leg_params, w.pose, w.feet, w.swing_body, w.contact, w.phase, w.target_body,
             w.target_world, w.start_z, w.swing_lift, self._du_max, w.angles, self._max_step,

@@ -94,6 +94,17 @@ class PhysicsRun:
         phases = stance_phases(self.planned_contact)
         return np.array([self.slip[a:b, leg].sum() for leg, a, b in phases])
 
+    def progress(self, radius: float) -> float:
+        """Return the body centre's horizontal path plus ``radius`` times its turn, metres.
+
+        What the qualification's time rule compares between two runs of one
+        maneuver in the same time (on the blocks and on flat ground): a walk
+        held back covers less of it. With ``radius`` the body's
+        (``robot.body_radius``) a turn counts as its rim's travel.
+        """
+        path = np.hypot(*np.diff(self.body[:, :2], axis=0).T).sum()
+        return float(path + radius * np.abs(np.diff(np.unwrap(self.body[:, 5]))).sum())
+
     def tracking_error(self) -> np.ndarray:
         """``|commanded - measured|`` per tick and joint, radians."""
         return np.abs(self.commanded - self.angles)
